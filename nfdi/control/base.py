@@ -1,0 +1,79 @@
+"""The controller interface every nfdi controller implements (DESIGN.md, nfdi.control).
+
+A controller is sampled every δ seconds by the simulator, which holds its torque constant over
+the period (zero-order hold). It sees what a real controller sees: the measured state, the
+reference, and its own (nominal, perturbed) model — never the plant.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from typing import Any
+
+import numpy as np
+
+__all__ = ["Controller"]
+
+
+class Controller(ABC):
+    """Discrete-time controller u(k) = κ(k, x(k), x_d(k), x_d(k+1)).
+
+    Attributes:
+        n: number of joints.
+        delta: control period δ in seconds.
+        name: short label used in tables and figures (e.g. ``"dnf"``, ``"ct-exact"``).
+
+    Contract:
+        - ``reset(x0, xd0)`` is called once before the first step with the measured initial
+          state x(0) = [q; q̇] and the initial reference x_d(0) = [q_d; q̇_d] (both 2n vectors).
+        - ``step(k, x, xd_k, xd_k1, qdd_k)`` returns the torque u(k) ∈ Rⁿ (a fresh array) held
+          over [kδ, (k+1)δ). ``xd_k1`` is x_d(k+1), the reference one period ahead. ``qdd_k`` is
+          q̈_d(k) when the reference knows it; controllers that need it and get ``None`` use
+          (q̇_d(k+1) − q̇_d(k)) / δ.
+        - ``diagnostics()`` returns a dict of the scalars/arrays of the last step (e.g. u_I,
+          u_p, u_n, ‖Ŵ‖) that the simulator stacks into the Result; keys and shapes must stay
+          the same at every step.
+        - ``notify_saturation(saturated)`` tells the controller whether the torque it asked for
+          in the last step was clipped by the actuator limits (for anti-windup); optional.
+        - ``config()`` returns a JSON-serialisable dict of the controller's settings (gains,
+          seeds) for the Result's metadata.
+    """
+
+    n: int
+    delta: float
+    name: str = "controller"
+
+    @abstractmethod
+    def reset(self, x0: np.ndarray, xd0: np.ndarray) -> None:
+        """Start a new run from the measured state x0 and the reference x_d(0)."""
+
+    @abstractmethod
+    def step(
+        self,
+        k: int,
+        x: np.ndarray,
+        xd_k: np.ndarray,
+        xd_k1: np.ndarray,
+        qdd_k: np.ndarray | None = None,
+    ) -> np.ndarray:
+        """Return the torque u(k) for the measured state x(k)."""
+
+    def diagnostics(self) -> dict[str, Any]:
+        """Per-step diagnostics of the last ``step`` (same keys and shapes every step)."""
+        return {}
+
+    def notify_saturation(self, saturated: bool) -> None:  # noqa: B027 - optional hook
+        """Called after each step with whether the actuators clipped the torque."""
+
+    def config(self) -> dict[str, Any]:
+        """JSON-serialisable settings of this controller, for the Result's metadata."""
+        return {"name": self.name, "delta": self.delta}
+
+    def reference_acceleration(
+        self, xd_k: np.ndarray, xd_k1: np.ndarray, qdd_k: np.ndarray | None
+    ) -> np.ndarray:
+        """q̈_d(k): ``qdd_k`` when given, else the forward difference of q̇_d over δ."""
+        if qdd_k is not None:
+            return np.asarray(qdd_k, dtype=float)
+        n = self.n
+        return (np.asarray(xd_k1[n:], dtype=float) - np.asarray(xd_k[n:], dtype=float)) / self.delta

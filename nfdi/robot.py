@@ -1,0 +1,541 @@
+"""The robot: a Pinocchio model of a fixed-base serial arm and its dynamics terms.
+
+This is the only module of nfdi that calls Pinocchio for dynamics. Everything downstream asks
+a :class:`Robot` for D(q), C(q, q̇), g(q) (THEORY.md §0), the forward dynamics, the joint-torque
+regressor, and for modified copies (payload, perturbed inertial parameters).
+
+Joint limits follow one convention: a limit that is missing or zero in the URDF is *not given*.
+Effort not given means unlimited (``inf``); position not given means ±π for revolute joints
+(``±inf`` for prismatic ones); velocity not given is ``inf`` and must be supplied wherever a
+state box is needed (:meth:`Robot.require_velocity_limits` names the joints).
+
+``continuous`` joints are loaded as revolute joints with ±π state limits, so that every joint
+has one coordinate and q ∈ Rⁿ (Pinocchio would otherwise use (cos q, sin q), nq = 2).
+"""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+import json
+import math
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from nfdi.errors import ConfigError, NotSerialChainError, RobotNotFoundError, ShapeError, UrdfError
+from nfdi.urdf import ParsedUrdf, parse_urdf, read_urdf_file
+
+__all__ = ["DEFAULT_LOCKED_JOINTS", "Robot", "example_names", "shipped_robot_path"]
+
+#: example-robot-data arms whose gripper joints are locked by default, giving the bare arm.
+DEFAULT_LOCKED_JOINTS: dict[str, tuple[str, ...]] = {
+    "panda": ("panda_finger_joint1", "panda_finger_joint2"),
+    "panda_collision": ("panda_finger_joint1", "panda_finger_joint2"),
+}
+
+
+def shipped_robot_path(name: str) -> Path:
+    """Path of a URDF that ships with nfdi (``robots/<name>/<name>.urdf``)."""
+    try:
+        from importlib.resources import files
+
+        base = Path(str(files("nfdi.robots")))
+    except (ModuleNotFoundError, TypeError):
+        base = Path(__file__).resolve().parents[1] / "robots"
+    path = base / name / f"{name}.urdf"
+    if not path.exists():
+        alt = Path(__file__).resolve().parents[1] / "robots" / name / f"{name}.urdf"
+        if alt.exists():
+            return alt
+        raise RobotNotFoundError(f"nfdi ships no robot '{name}' (looked for '{path}')")
+    return path
+
+
+def example_names() -> tuple[str, ...]:
+    """Names of the robots of example-robot-data."""
+    from example_robot_data.robots_loader import ROBOTS
+
+    return tuple(sorted(ROBOTS))
+
+
+def _example_urdf(name: str) -> tuple[Path, tuple[str, ...]]:
+    """URDF path and package directories of an example-robot-data robot."""
+    from os.path import join
+
+    from example_robot_data.robots_loader import ROBOTS
+    from example_robot_data.utils import getModelPath
+
+    if name not in ROBOTS:
+        raise RobotNotFoundError(
+            f"example-robot-data has no robot '{name}'; valid names are: "
+            + ", ".join(sorted(ROBOTS))
+        )
+    loader = ROBOTS[name]
+    if not getattr(loader, "urdf_filename", None):
+        raise UrdfError(f"example-robot-data robot '{name}' has no URDF (it is an SDF model)")
+    rel = join(loader.path, loader.urdf_subpath, loader.urdf_filename)
+    model_path = getModelPath(rel)
+    return Path(model_path) / rel, (str(Path(model_path).parent.parent),)
+
+
+class Robot:
+    """A fixed-base serial arm: Pinocchio model, limits and dynamics (THEORY.md §0).
+
+        D(q) q̈ + C(q, q̇) q̇ + g(q) = τ
+
+    Build one with :meth:`two_link`, :meth:`from_example`, :meth:`from_urdf`,
+    :meth:`from_urdf_string` or :meth:`from_source`. A Robot never changes: :meth:`perturbed`
+    and :meth:`with_payload` return new ones.
+
+    Attributes:
+        name: the robot's name.
+        n: number of joints (nq = nv = n).
+        joint_names: the moving joints, root to tip.
+        link_names: the link moved by each joint.
+        position_lower, position_upper: position limits (n,).
+        velocity_limit: velocity limits (n,), ``inf`` where not given.
+        velocity_given: (n,) bool, which velocity limits the URDF gives.
+        effort_limit: effort limits (n,), ``inf`` (unlimited) where not given.
+        damping, friction: joint damping and Coulomb friction of the URDF (n,), 0 if absent.
+        gravity_vector: gravity acceleration (3,) in the world frame.
+        source: JSON-serialisable description from which :meth:`from_source` rebuilds it.
+        model, data: the Pinocchio model and data of the reduced arm.
+    """
+
+    def __init__(
+        self,
+        parsed: ParsedUrdf,
+        *,
+        package_dirs: Sequence[str | Path] = (),
+        locked_joints: Sequence[str] = (),
+        urdf_dir: Path | None = None,
+        source: dict[str, Any],
+    ) -> None:
+        self._parsed = parsed
+        self.urdf_xml: str = parsed.xml
+        self.urdf_dir: Path | None = urdf_dir
+        self.package_dirs: tuple[str, ...] = tuple(str(p) for p in package_dirs)
+        self.locked_joints: tuple[str, ...] = tuple(locked_joints)
+        self.name: str = str(source.get("name") or parsed.robot_name)
+        try:
+            full = pin.buildModelFromXML(parsed.xml)
+        except Exception as exc:  # pinocchio raises RuntimeError/ValueError
+            raise UrdfError(f"{parsed.label}: Pinocchio cannot build the model: {exc}") from None
+        self._full_model = full
+        lock_ids = []
+        for jname in self.locked_joints:
+            if not full.existJointName(jname):
+                names = [full.names[i] for i in range(1, full.njoints)]
+                raise ConfigError(
+                    f"{parsed.label}: locked joint '{jname}' does not exist; joints are: "
+                    + ", ".join(names)
+                )
+            lock_ids.append(full.getJointId(jname))
+        self._lock_ids = lock_ids
+        self._q_lock = pin.neutral(full)
+        model = pin.buildReducedModel(full, lock_ids, self._q_lock) if lock_ids else full
+        self._check_serial(model, parsed.label)
+        self.model: pin.Model = model
+        self.data: pin.Data = model.createData()
+        self.n: int = model.nv
+        self.joint_names: tuple[str, ...] = tuple(model.names[i] for i in range(1, model.njoints))
+        self.link_names: tuple[str, ...] = tuple(
+            self._link_of_joint(j) for j in range(1, self.n + 1)
+        )
+        self._read_limits(parsed)
+        self.gravity_vector: np.ndarray = np.array(model.gravity.linear, dtype=float)
+        self.source: dict[str, Any] = dict(source)
+        self.source.setdefault("modifications", [])
+        self.source["locked_joints"] = list(self.locked_joints)
+        self._visual: pin.GeometryModel | None = None
+
+    # ------------------------------------------------------------------ constructors
+    @classmethod
+    def from_urdf(
+        cls,
+        path: str | Path,
+        package_dirs: Sequence[str | Path] | None = None,
+        locked_joints: Sequence[str] | None = None,
+    ) -> Robot:
+        """Load a URDF file (mesh ``package://`` paths resolved in ``package_dirs``)."""
+        p = Path(path)
+        text = read_urdf_file(p)
+        parsed = parse_urdf(text, label=str(p))
+        dirs = tuple(str(d) for d in (package_dirs or ()))
+        source = {"kind": "urdf", "path": str(p.resolve()), "urdf_xml": text,
+                  "package_dirs": list(dirs), "name": parsed.robot_name}
+        return cls(parsed, package_dirs=dirs, locked_joints=locked_joints or (),
+                   urdf_dir=p.resolve().parent, source=source)
+
+    @classmethod
+    def from_urdf_string(
+        cls,
+        xml: str,
+        package_dirs: Sequence[str | Path] | None = None,
+        locked_joints: Sequence[str] | None = None,
+        name: str | None = None,
+    ) -> Robot:
+        """Load a URDF document given as text."""
+        parsed = parse_urdf(xml, label="<string>" if name is None else f"<string {name}>")
+        dirs = tuple(str(d) for d in (package_dirs or ()))
+        source = {"kind": "urdf_string", "urdf_xml": xml, "package_dirs": list(dirs),
+                  "name": name or parsed.robot_name}
+        return cls(parsed, package_dirs=dirs, locked_joints=locked_joints or (),
+                   urdf_dir=None, source=source)
+
+    @classmethod
+    def from_example(cls, name: str, locked_joints: Sequence[str] | None = None) -> Robot:
+        """Load a robot of example-robot-data by name (``"ur5"``, ``"panda"``, ...).
+
+        The arms of :data:`DEFAULT_LOCKED_JOINTS` (e.g. ``panda``) get their gripper joints
+        locked by default, giving the bare arm (7 DOF for panda); ``locked_joints`` overrides.
+        """
+        path, dirs = _example_urdf(name)
+        locked = DEFAULT_LOCKED_JOINTS.get(name, ()) if locked_joints is None else locked_joints
+        parsed = parse_urdf(read_urdf_file(path), label=f"{path} (example-robot-data '{name}')")
+        source = {"kind": "example", "example": name, "name": name}
+        return cls(parsed, package_dirs=dirs, locked_joints=locked, urdf_dir=path.parent,
+                   source=source)
+
+    @classmethod
+    def two_link(cls) -> Robot:
+        """The paper's two-link arm as nfdi ships it (``robots/two_link``, THEORY.md §8)."""
+        path = shipped_robot_path("two_link")
+        parsed = parse_urdf(read_urdf_file(path), label=str(path))
+        return cls(parsed, urdf_dir=path.parent,
+                   source={"kind": "shipped", "shipped": "two_link", "name": "two_link"})
+
+    @classmethod
+    def from_source(cls, source: dict[str, Any]) -> Robot:
+        """Rebuild a robot from its :attr:`source` (e.g. read back from a saved result)."""
+        kind = source.get("kind")
+        locked = source.get("locked_joints")
+        if kind == "shipped":
+            robot = cls.two_link() if source.get("shipped") == "two_link" else None
+            if robot is None:
+                raise RobotNotFoundError(f"unknown shipped robot {source.get('shipped')!r}")
+        elif kind == "example":
+            robot = cls.from_example(source["example"], locked_joints=locked)
+        elif kind in ("urdf", "urdf_string"):
+            parsed = parse_urdf(source["urdf_xml"], label=source.get("path", "<string>"))
+            urdf_dir = Path(source["path"]).parent if source.get("path") else None
+            base = {k: v for k, v in source.items() if k != "modifications"}
+            robot = cls(parsed, package_dirs=source.get("package_dirs", ()),
+                        locked_joints=locked or (), urdf_dir=urdf_dir, source=base)
+        else:
+            raise ConfigError(f"robot source of unknown kind {kind!r}; expected 'shipped', "
+                              "'example', 'urdf' or 'urdf_string'")
+        if kind != "example" and locked and tuple(locked) != robot.locked_joints:
+            robot = cls(robot._parsed, package_dirs=robot.package_dirs, locked_joints=locked,
+                        urdf_dir=robot.urdf_dir, source={**robot.source, "modifications": []})
+        for mod in source.get("modifications", []):
+            if mod["type"] == "perturbed":
+                robot = robot.perturbed(mod["fraction"], mod["seed"])
+            elif mod["type"] == "payload":
+                robot = robot.with_payload(**mod["args"])
+            else:
+                raise ConfigError(f"unknown robot modification {mod['type']!r}")
+        return robot
+
+    # ------------------------------------------------------------------ structure
+    @staticmethod
+    def _check_serial(model: pin.Model, label: str) -> None:
+        if model.nq != model.nv:
+            bad = [model.names[j] for j in range(1, model.njoints) if model.nqs[j] != model.nvs[j]]
+            raise UrdfError(f"{label}: joints {bad} have nq ≠ nv; nfdi needs one coordinate "
+                            "per joint")
+        if model.njoints <= 1:
+            raise UrdfError(f"{label}: the arm has no moving joint")
+        for j in range(1, model.njoints):
+            if model.parents[j] != j - 1:
+                parent = model.parents[j]
+                siblings = [model.names[c] for c in range(1, model.njoints)
+                            if model.parents[c] == parent]
+                at = "the base" if parent == 0 else f"joint '{model.names[parent]}'"
+                raise NotSerialChainError(
+                    f"{label}: not a serial chain: {at} has several moving branches, starting "
+                    f"at joints {siblings}; lock the joints of all but one branch with "
+                    f"locked_joints=[...]"
+                )
+
+    def _link_of_joint(self, j: int) -> str:
+        for f in self.model.frames:
+            if f.parentJoint == j and f.type == pin.FrameType.BODY:
+                return f.name
+        return self.model.names[j]
+
+    def _read_limits(self, parsed: ParsedUrdf) -> None:
+        jmap = {jt.name: jt for jt in parsed.urdf.robot.joints}  # type: ignore[attr-defined]
+        n = self.n
+        lo, hi = np.empty(n), np.empty(n)
+        vel, eff = np.full(n, np.inf), np.full(n, np.inf)
+        damping, friction = np.zeros(n), np.zeros(n)
+        for i, name in enumerate(self.joint_names):
+            jt = jmap[name]
+            lim = jt.limit
+            revolute = jt.type in ("revolute", "continuous")
+            lower = getattr(lim, "lower", None)
+            upper = getattr(lim, "upper", None)
+            if lower is not None and upper is not None and upper > lower:
+                lo[i], hi[i] = lower, upper
+            else:
+                lo[i], hi[i] = (-math.pi, math.pi) if revolute else (-np.inf, np.inf)
+            if lim is not None and lim.velocity is not None and lim.velocity > 0:
+                vel[i] = lim.velocity
+            if lim is not None and lim.effort is not None and lim.effort > 0:
+                eff[i] = lim.effort
+            if jt.dynamics is not None:
+                damping[i] = jt.dynamics.damping or 0.0
+                friction[i] = jt.dynamics.friction or 0.0
+        for arr in (lo, hi, vel, eff, damping, friction):
+            arr.setflags(write=False)
+        self.position_lower, self.position_upper = lo, hi
+        self.velocity_limit, self.effort_limit = vel, eff
+        self.velocity_given = np.isfinite(vel)
+        self.velocity_given.setflags(write=False)
+        self.damping, self.friction = damping, friction
+
+    def require_velocity_limits(self) -> np.ndarray:
+        """The velocity limits, or MissingLimitError naming the joints that have none."""
+        from nfdi.errors import MissingLimitError
+
+        missing = [nm for nm, g in zip(self.joint_names, self.velocity_given, strict=True) if not g]
+        if missing:
+            raise MissingLimitError(
+                f"robot '{self.name}': joints {missing} have no velocity limit in the URDF "
+                "(missing or 0); give the velocity bounds explicitly (e.g. "
+                "StateBox.from_robot(robot, velocity=[...]))"
+            )
+        return self.velocity_limit.copy()
+
+    @property
+    def end_effector_frame(self) -> str:
+        """Name of the last body frame attached to the last joint (e.g. ``tool0``)."""
+        names = [f.name for f in self.model.frames
+                 if f.parentJoint == self.n and f.type == pin.FrameType.BODY]
+        return names[-1] if names else self.link_names[-1]
+
+    @property
+    def fingerprint(self) -> str:
+        """SHA-256 of the robot's source and dynamic parameters (identifies a model file)."""
+        h = hashlib.sha256()
+        h.update(json.dumps({k: v for k, v in self.source.items() if k != "modifications"},
+                            sort_keys=True).encode())
+        h.update(np.round(self.inertial_parameters(), 12).tobytes())
+        h.update(self.gravity_vector.tobytes())
+        return h.hexdigest()[:16]
+
+    def __repr__(self) -> str:
+        return f"Robot(name={self.name!r}, n={self.n}, joints={list(self.joint_names)})"
+
+    def summary(self) -> str:
+        """A human-readable table of joints, limits and masses."""
+        lines = [f"robot '{self.name}': {self.n} joints, gravity {self.gravity_vector.tolist()}"]
+        lines.append(f"  {'joint':<24}{'link':<22}{'position [rad]':>22}{'velocity':>10}"
+                     f"{'effort':>10}{'mass [kg]':>11}")
+        for i in range(self.n):
+            m = self.model.inertias[i + 1].mass
+            lines.append(
+                f"  {self.joint_names[i]:<24}{self.link_names[i]:<22}"
+                f"{f'[{self.position_lower[i]:+.3f}, {self.position_upper[i]:+.3f}]':>22}"
+                f"{self.velocity_limit[i]:>10.3g}{self.effort_limit[i]:>10.4g}{m:>11.4g}"
+            )
+        if self.locked_joints:
+            lines.append(f"  locked joints: {', '.join(self.locked_joints)}")
+        if self.source.get("modifications"):
+            lines.append(f"  modifications: {self.source['modifications']}")
+        return "\n".join(lines)
+
+    # ------------------------------------------------------------------ dynamics
+    def _vec(self, name: str, x: Any) -> np.ndarray:
+        a = np.asarray(x, dtype=float)
+        if a.shape != (self.n,):
+            raise ShapeError(f"{name} must have shape ({self.n},) for robot '{self.name}', "
+                             f"got {a.shape}")
+        return a
+
+    def inertia(self, q: np.ndarray) -> np.ndarray:
+        """D(q), the joint-space inertia matrix (n, n), symmetric (Pinocchio's crba)."""
+        D = pin.crba(self.model, self.data, self._vec("q", q))
+        return np.array(np.triu(D) + np.triu(D, 1).T)
+
+    def coriolis(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """C(q, q̇) (n, n), Pinocchio's Coriolis matrix: Ḋ − 2C is skew-symmetric."""
+        return np.array(pin.computeCoriolisMatrix(self.model, self.data, self._vec("q", q),
+                                                  self._vec("v", v)))
+
+    def gravity(self, q: np.ndarray) -> np.ndarray:
+        """g(q) (n,), the generalized gravity torques."""
+        return np.array(pin.computeGeneralizedGravity(self.model, self.data, self._vec("q", q)))
+
+    def bias(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """C(q, q̇) q̇ + g(q) (n,) (Pinocchio's nonLinearEffects)."""
+        return np.array(pin.nonLinearEffects(self.model, self.data, self._vec("q", q),
+                                             self._vec("v", v)))
+
+    def forward_dynamics(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
+        """q̈ = D⁻¹(τ − C q̇ − g) (n,), Pinocchio's articulated-body algorithm."""
+        return np.array(pin.aba(self.model, self.data, self._vec("q", q), self._vec("v", v),
+                                self._vec("tau", tau)))
+
+    def aba(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
+        """:meth:`forward_dynamics` without input checks, for hot loops (float64 (n,) only)."""
+        return pin.aba(self.model, self.data, q, v, tau).copy()
+
+    def inverse_dynamics(self, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:
+        """τ = D q̈ + C q̇ + g (n,), Pinocchio's recursive Newton–Euler algorithm."""
+        return np.array(pin.rnea(self.model, self.data, self._vec("q", q), self._vec("v", v),
+                                 self._vec("a", a)))
+
+    def regressor(self, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:
+        """Y(q, q̇, q̈) (n, 10n) with Y π = τ (Pinocchio's joint-torque regressor)."""
+        return np.array(pin.computeJointTorqueRegressor(
+            self.model, self.data, self._vec("q", q), self._vec("v", v), self._vec("a", a)))
+
+    def slotine_li_regressor(
+        self, q: np.ndarray, v: np.ndarray, v_r: np.ndarray, a_r: np.ndarray
+    ) -> np.ndarray:
+        """Y_SL (n, 10n) with Y_SL π = D(q) q̈_r + C(q, q̇) q̇_r + g(q).
+
+        From the joint-torque regressor and the symmetry of the Christoffel symbols::
+
+            Y_SL = Y(q, 0, q̈_r) + ½ [Y(q, q̇ + q̇_r, 0) − Y(q, q̇, 0) − Y(q, q̇_r, 0) + Y(q, 0, 0)]
+        """
+        q, v = self._vec("q", q), self._vec("v", v)
+        v_r, a_r = self._vec("v_r", v_r), self._vec("a_r", a_r)
+        z = np.zeros(self.n)
+
+        def Y(vv: np.ndarray, aa: np.ndarray) -> np.ndarray:
+            return pin.computeJointTorqueRegressor(self.model, self.data, q, vv, aa).copy()
+
+        return Y(z, a_r) + 0.5 * (Y(v + v_r, z) - Y(v, z) - Y(v_r, z) + Y(z, z))
+
+    def inertial_parameters(self) -> np.ndarray:
+        """π (10n,): each moving body's (m, m c, I) as Pinocchio orders them, root to tip."""
+        return np.concatenate([self.model.inertias[j].toDynamicParameters()
+                               for j in range(1, self.n + 1)])
+
+    def frame_position(self, q: np.ndarray, frame: str) -> np.ndarray:
+        """World position (3,) of a frame at configuration q."""
+        if not self.model.existFrame(frame):
+            raise ConfigError(f"robot '{self.name}' has no frame '{frame}'; frames are: "
+                              + ", ".join(f.name for f in self.model.frames))
+        pin.framesForwardKinematics(self.model, self.data, self._vec("q", q))
+        return np.array(self.data.oMf[self.model.getFrameId(frame)].translation)
+
+    def visual_geometry(self) -> pin.GeometryModel:
+        """The URDF's visual geometry, consistent with :attr:`model` (locked joints merged)."""
+        if self._visual is None:
+            try:
+                geom = pin.buildGeomFromUrdfString(self._full_model, self.urdf_xml, pin.VISUAL,
+                                                   package_dirs=list(self.package_dirs)
+                                                   + ([str(self.urdf_dir)] if self.urdf_dir
+                                                      else []))
+            except Exception as exc:
+                raise UrdfError(f"robot '{self.name}': cannot build its visual geometry: {exc}"
+                                ) from None
+            if self._lock_ids:
+                _, geoms = pin.buildReducedModel(self._full_model, [geom], self._lock_ids,
+                                                 self._q_lock)
+                geom = geoms[0]
+            self._visual = geom
+        return self._visual
+
+    # ------------------------------------------------------------------ modified copies
+    def _copy_with_inertias(self, inertias: dict[int, pin.Inertia], mod: dict) -> Robot:
+        new = copy.copy(self)
+        new.model = pin.Model(self.model)
+        for j, inertia in inertias.items():
+            new.model.inertias[j] = inertia
+        new.data = new.model.createData()
+        new.source = copy.deepcopy(self.source)
+        new.source["modifications"] = [*self.source.get("modifications", []), mod]
+        return new
+
+    def perturbed(self, fraction: float, seed: int) -> Robot:
+        """A new Robot whose inertial parameters are perturbed by up to ± ``fraction``.
+
+        Per body: the mass and each centre-of-mass coordinate are scaled by factors drawn
+        uniformly in [1 − f, 1 + f]; the principal second moments of mass Σ = ½ tr(I_c)·1 − I_c
+        (about the centre of mass) too, keeping their axes. Σ stays positive definite, so the
+        rotational inertia I_c = tr(Σ)·1 − Σ keeps the triangle inequality and the
+        pseudo-inertia stays positive definite: the perturbed body is physically consistent.
+        """
+        f = float(fraction)
+        if not (0.0 <= f < 1.0):
+            raise ConfigError(f"perturbation fraction must be in [0, 1), got {fraction}")
+        rng = np.random.default_rng(seed)
+        new: dict[int, pin.Inertia] = {}
+        for j in range(1, self.n + 1):
+            body = self.model.inertias[j]
+            factors = rng.uniform(1 - f, 1 + f, size=7)
+            if body.mass <= 0:
+                continue
+            ic = np.array(body.inertia)
+            sigma = 0.5 * np.trace(ic) * np.eye(3) - ic
+            w, R = np.linalg.eigh(sigma)
+            w = np.maximum(w, 1e-12 * max(w.max(), 1e-12)) * factors[4:7]
+            sigma_new = (R * w) @ R.T
+            ic_new = np.trace(sigma_new) * np.eye(3) - sigma_new
+            new[j] = pin.Inertia(body.mass * factors[0], np.array(body.lever) * factors[1:4],
+                                 0.5 * (ic_new + ic_new.T))
+        return self._copy_with_inertias(new, {"type": "perturbed", "fraction": f,
+                                              "seed": int(seed)})
+
+    def with_payload(
+        self,
+        link: str,
+        mass: float | None = None,
+        point_mass: float = 0.0,
+        offset: Sequence[float] = (0.0, 0.0, 0.0),
+        radius: float = 0.0,
+    ) -> Robot:
+        """A new Robot with another mass on ``link`` and/or an added payload.
+
+        Args:
+            link: the link's name (one of the URDF's links moved by a joint).
+            mass: the link's new mass; its centre of mass stays and its inertia is scaled by
+                ``mass / old_mass`` (experiment 2: link2 6.25 → 10.25 kg). None keeps it.
+            point_mass: an added payload mass (kg), a uniform sphere of ``radius`` (0: a point).
+            offset: the payload's position (3,) in the link frame.
+            radius: the payload sphere's radius (m).
+        """
+        model = self.model
+        if not model.existFrame(link) or model.frames[model.getFrameId(link)].type != \
+                pin.FrameType.BODY:
+            raise ConfigError(f"robot '{self.name}' has no link '{link}'; links are: "
+                              + ", ".join(self.link_names))
+        frame = model.frames[model.getFrameId(link)]
+        j = frame.parentJoint
+        if j == 0:
+            raise ConfigError(f"link '{link}' is fixed to the base; a payload on it does nothing")
+        params = model.inertias[j].toDynamicParameters().copy()
+        if mass is not None:
+            if not (math.isfinite(mass) and mass > 0):
+                raise ConfigError(f"payload: the new mass of link '{link}' must be > 0, "
+                                  f"got {mass}")
+            lk = self._parsed.urdf.link_map[link]  # type: ignore[attr-defined]
+            if lk.inertial is None or not lk.inertial.mass:
+                raise ConfigError(f"link '{link}' has no mass in the URDF to scale")
+            org = np.eye(4) if lk.inertial.origin is None else np.asarray(lk.inertial.origin)
+            own = pin.Inertia(lk.inertial.mass, org[:3, 3],
+                              org[:3, :3] @ np.asarray(lk.inertial.inertia) @ org[:3, :3].T)
+            own_j = frame.placement.act(own).toDynamicParameters()
+            params += (mass / lk.inertial.mass - 1.0) * own_j
+        if point_mass:
+            if not (math.isfinite(point_mass) and point_mass > 0) or radius < 0:
+                raise ConfigError(f"payload: point_mass must be > 0 and radius ≥ 0, got "
+                                  f"{point_mass}, {radius}")
+            off = np.asarray(offset, dtype=float)
+            if off.shape != (3,) or not np.all(np.isfinite(off)):
+                raise ShapeError(f"payload offset must be 3 finite numbers, got {offset}")
+            sphere = pin.Inertia(point_mass, off, np.eye(3) * 0.4 * point_mass * radius**2)
+            params += frame.placement.act(sphere).toDynamicParameters()
+        args = {"link": link, "mass": mass, "point_mass": point_mass,
+                "offset": [float(x) for x in offset], "radius": radius}
+        return self._copy_with_inertias({j: pin.Inertia.FromDynamicParameters(params)},
+                                        {"type": "payload", "args": args})

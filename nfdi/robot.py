@@ -414,6 +414,65 @@ class Robot:
 
         return Y(z, a_r) + 0.5 * (Y(v + v_r, z) - Y(v, z) - Y(v_r, z) + Y(z, z))
 
+    # ------------------------------------------------------------------ unchecked fast paths
+    # For the extractor's sampling and the controller's premise evaluation (nfdi.fuzzy): no
+    # shape checks, float64 contiguous inputs only; they return Pinocchio's own buffers or
+    # fresh arrays as stated.
+    def terms_unchecked(
+        self, q: np.ndarray, v: np.ndarray, need_d: bool, need_c: bool, need_g: bool
+    ) -> tuple[np.ndarray | None, np.ndarray | None, np.ndarray | None]:
+        """(D with a valid upper triangle, C, g) at one state; entries not needed are None.
+
+        The arrays are Pinocchio's buffers: valid until the next call on this robot.
+        """
+        model, data = self.model, self.data
+        D = pin.crba(model, data, q) if need_d else None
+        C = pin.computeCoriolisMatrix(model, data, q, v) if need_c else None
+        g = pin.computeGeneralizedGravity(model, data, q) if need_g else None
+        return D, C, g
+
+    def coriolis_basis(self, q: np.ndarray) -> np.ndarray:
+        """B (n, n, n) with B[k] = C(q, e_k), so C(q, q̇) = Σ_k q̇_k B[k] (C is linear in q̇)."""
+        n = self.n
+        out = np.empty((n, n, n))
+        e = np.zeros(n)
+        for k in range(n):
+            e[k] = 1.0
+            out[k] = pin.computeCoriolisMatrix(self.model, self.data, q, e)
+            e[k] = 0.0
+        return out
+
+    def sample_terms(
+        self, X: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """D, C, g and the Coriolis basis at every row of X = [q; q̇] (N, 2n).
+
+        Returns:
+            D (N, n, n) symmetric, C (N, n, n) = C(q_i, q̇_i), g (N, n), B (N, n, n, n) with
+            B[i, k] = C(q_i, e_k).
+        """
+        X = np.ascontiguousarray(X, dtype=float)
+        N, n = X.shape[0], self.n
+        model, data = self.model, self.data
+        D, g = np.empty((N, n, n)), np.empty((N, n))
+        B = np.empty((N, n, n, n))
+        e = np.eye(n)
+        for i in range(N):
+            q = X[i, :n]
+            D[i] = pin.crba(model, data, q)
+            g[i] = pin.computeGeneralizedGravity(model, data, q)
+            for k in range(n):
+                B[i, k] = pin.computeCoriolisMatrix(model, data, q, e[k])
+        iu = np.triu_indices(n, 1)
+        D[:, iu[1], iu[0]] = D[:, iu[0], iu[1]]
+        C = np.einsum("ikab,ik->iab", B, X[:, n:])
+        return D, C, g, B
+
+    def gravity_jacobian(self, q: np.ndarray) -> np.ndarray:
+        """∂g/∂q (n, n) (Pinocchio's generalized-gravity derivatives)."""
+        q = np.ascontiguousarray(self._vec("q", q))
+        return np.array(pin.computeGeneralizedGravityDerivatives(self.model, self.data, q))
+
     def inertial_parameters(self) -> np.ndarray:
         """π (10n,): each moving body's (m, m c, I) as Pinocchio orders them, root to tip."""
         return np.concatenate([self.model.inertias[j].toDynamicParameters()

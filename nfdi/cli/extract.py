@@ -1,0 +1,52 @@
+"""``nfdi extract ROBOT`` — build the exact T-S sector model of an arm and print its summary."""
+
+from __future__ import annotations
+
+import argparse
+
+__all__ = ["register", "run"]
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``extract`` sub-command."""
+    p = sub.add_parser(
+        "extract", help="extract the exact Takagi–Sugeno sector model of an arm",
+        description="Sample the state box, choose premise variables, bound them and build "
+        "the rule base (THEORY.md §2); print premises, bounds, rule count and exactness. "
+        "ROBOT is 'two_link', an example-robot-data name or a URDF path.")
+    p.add_argument("robot", nargs="?", default="two_link",
+                   help="two_link (default), an example-robot-data name, or a URDF path")
+    p.add_argument("--structure", choices=("auto", "product", "additive"), default="auto",
+                   help="rule base: product (2^p rules), additive (2p), auto (product while "
+                   "p ≤ 10; default)")
+    p.add_argument("--premises", choices=("auto", "paper"), default="auto",
+                   help="auto: entries of D, C, g chosen by QR (default); paper: the paper's "
+                   "z1..z5 (two-link arms)")
+    p.add_argument("--samples", type=int, default=4096, help="sample states (default 4096)")
+    p.add_argument("--delta", type=float, default=0.02,
+                   help="control period δ in s (default 0.02)")
+    p.add_argument("--seed", type=int, default=0, help="sampling seed (default 0)")
+    p.add_argument("--velocity", type=float, default=None,
+                   help="velocity bound v̄ (rad/s) for every joint, overriding the URDF "
+                   "(needed when the URDF has no velocity limits)")
+    p.add_argument("--package-dir", action="append", default=None,
+                   help="a directory where package:// mesh paths resolve (repeatable)")
+    p.add_argument("--out", default=None, help="save the model to this .npz file")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Extract, print the summary, optionally save; exit code 1 if the certificate fails."""
+    from nfdi.cli._robot_arg import resolve_robot
+    from nfdi.fuzzy import StateBox, extract_sector_model
+
+    robot = resolve_robot(args.robot, package_dirs=args.package_dir)
+    box = StateBox.from_robot(robot, velocity=args.velocity) if args.velocity else None
+    model = extract_sector_model(robot, box, delta=args.delta, samples=args.samples,
+                                 seed=args.seed, structure=args.structure,
+                                 premises=args.premises)
+    print(model)
+    if args.out:
+        path = model.save(args.out)
+        print(f"saved to {path}")
+    return 0 if model.certificate is not None and model.certificate.passed else 1

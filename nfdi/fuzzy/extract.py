@@ -1,0 +1,336 @@
+"""Automatic sector-nonlinearity extraction for any serial arm (THEORY.md §1–§2).
+
+    model = extract_sector_model(robot, delta=0.02)            # premises="auto"
+
+1. sample N states in the box (scrambled Halton, seeded);
+2. per group — upper-triangle entries of D(q), entries of C(q, q̇), entries of g(q) — drop the
+   constant entries, scale each centred column by its standard deviation and pick a minimal
+   set of premise entries by column-pivoted QR (rank by a relative tolerance); every other
+   entry is an affine combination of them (least squares; the residual is reported);
+3. bound the premises over the box (:mod:`nfdi.fuzzy.bounds`): D and g premises by the sampled
+   range, C premises (linear in q̇) exactly per sampled q over the velocity box,
+   Σ_k max(C_ab(q, e_k) v_k^lo, C_ab(q, e_k) v_k^hi); extremes polished by a local search
+   over q, then widened on both sides by a margin;
+4. build the rule base (product or additive) with consequents M = D/δ, A = [0, M − C], b = −g;
+5. certify it on held-out states against Pinocchio.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
+from scipy.linalg import qr
+
+from nfdi.errors import ConfigError, ExtractionError, ShapeError
+from nfdi.fuzzy._terms import sample_terms
+from nfdi.fuzzy.bounds import min_inertia_eigenvalue, premise_bounds
+from nfdi.fuzzy.box import StateBox
+from nfdi.fuzzy.certificate import compute_certificate
+from nfdi.fuzzy.model import AffineMaps, SectorModel
+from nfdi.fuzzy.premises import (
+    CallablePremises,
+    EntryPremises,
+    PaperPremises,
+    PremiseSet,
+    entry_name,
+    parse_entry,
+)
+from nfdi.fuzzy.rules import MAX_PRODUCT_RULES, RuleBase, check_structure
+
+__all__ = ["MAX_AUTO_PRODUCT_PREMISES", "extract_sector_model", "fit_affine", "select_entries"]
+
+#: structure="auto" picks the product rule base while p ≤ this, the additive one beyond.
+MAX_AUTO_PRODUCT_PREMISES = 10
+GROUPS = ("D", "C", "g")
+
+
+def _group_columns(n: int) -> dict[str, list[tuple[int, int]]]:
+    """(a, b) of each column of the group matrices: vech D (a ≤ b), vec C, g."""
+    return {
+        "D": [(a, b) for a in range(n) for b in range(a, n)],
+        "C": [(a, b) for a in range(n) for b in range(n)],
+        "g": [(a, 0) for a in range(n)],
+    }
+
+
+def _group_matrices(D: np.ndarray, C: np.ndarray, g: np.ndarray) -> dict[str, np.ndarray]:
+    n = g.shape[1]
+    iu = np.triu_indices(n)
+    return {"D": D[:, iu[0], iu[1]], "C": C.reshape(C.shape[0], -1), "g": g}
+
+
+def select_entries(Y: np.ndarray, *, rank_tol: float, constant_tol: float
+                   ) -> tuple[np.ndarray, np.ndarray]:
+    """Minimal premise columns of a sample matrix by column-pivoted QR (THEORY.md §2).
+
+    Args:
+        Y: (N, k) samples of a group's entries.
+        rank_tol: a pivot |R_ii| counts while ≥ rank_tol · |R_00| (columns scaled by std).
+        constant_tol: a column is constant when its std ≤ constant_tol · max|Y|.
+
+    Returns:
+        (chosen, constant): sorted indices of the premise columns and a bool mask (k,) of
+        the constant ones.
+    """
+    scale = max(float(np.abs(Y).max(initial=0.0)), np.finfo(float).tiny)
+    std = Y.std(axis=0)
+    constant = std <= constant_tol * scale
+    varying = np.flatnonzero(~constant)
+    if varying.size == 0:
+        return np.zeros(0, dtype=np.intp), constant
+    Ys = (Y[:, varying] - Y[:, varying].mean(axis=0)) / std[varying]
+    _, R, piv = qr(Ys, mode="economic", pivoting=True)
+    d = np.abs(np.diag(R))
+    rank = int(np.count_nonzero(d >= rank_tol * d[0]))
+    return np.sort(varying[piv[:rank]]), constant
+
+
+def fit_affine(Z: np.ndarray, Y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Least squares Y ≈ c + Z G on centred data.
+
+    Returns:
+        (c (k,), G (p, k), residual (k,)): residual = max |Y − c − Z G| per column.
+    """
+    z_mean = Z.mean(axis=0)
+    y_mean = Y.mean(axis=0)
+    if Z.shape[1]:
+        G, *_ = np.linalg.lstsq(Z - z_mean, Y - y_mean, rcond=None)
+    else:
+        G = np.zeros((0, Y.shape[1]))
+    c = y_mean - z_mean @ G
+    residual = np.abs(Y - c - Z @ G).max(axis=0)
+    return c, G, residual
+
+
+def _resolve_premises(robot: Any, premises: Any, n: int) -> PremiseSet | str:
+    if isinstance(premises, str):
+        if premises in ("auto", "paper"):
+            return premises
+        raise ConfigError(f"premises must be 'auto', 'paper' or a list, got {premises!r}")
+    if isinstance(premises, PremiseSet):
+        if premises.n != n:
+            raise ConfigError(f"premise set is for {premises.n} joints, robot has {n}")
+        return premises
+    if isinstance(premises, Sequence) and premises:
+        items = list(premises)
+        if all(isinstance(p, str) for p in items):
+            return EntryPremises(robot, [parse_entry(p, n) for p in items])
+        if all(callable(p) for p in items):
+            return CallablePremises(items, n)
+        if all(isinstance(p, tuple) and len(p) == 2 and isinstance(p[0], str)
+               and callable(p[1]) for p in items):
+            return CallablePremises([f for _, f in items], n, names=[nm for nm, _ in items])
+    raise ConfigError(
+        "premises must be 'auto', 'paper', a list of entry names ('D[0,1]', 'C[1,0]', "
+        "'g[1]'), a list of callables x -> float, or a list of (name, callable) pairs; "
+        f"got {premises!r}"
+    )
+
+
+def extract_sector_model(
+    robot: Any,
+    box: StateBox | None = None,
+    *,
+    delta: float,
+    samples: int = 4096,
+    seed: int = 0,
+    structure: str = "auto",
+    premises: str | Sequence[str | Callable[[np.ndarray], float]] | PremiseSet = "auto",
+    rank_tol: float = 1e-9,
+    constant_tol: float = 1e-12,
+    margin: float = 0.05,
+    polish: bool = True,
+    fit_tol: float = 1e-9,
+    max_rules: int = MAX_PRODUCT_RULES,
+    certify: bool = True,
+    certificate_states: int = 1000,
+) -> SectorModel:
+    """Build an exact T-S sector model of ``robot`` over ``box`` (THEORY.md §1–§2).
+
+    Args:
+        robot: the nominal ``nfdi.Robot``.
+        box: the state box; default ``StateBox.from_robot(robot)`` (URDF limits).
+        delta: control period δ (s); the consequents are M = D/δ, A = [0, M − C], b = −g.
+        samples: number of sample states N.
+        seed: seed of the samples (and of everything random in the extraction).
+        structure: ``"product"`` (2^p rules), ``"additive"`` (2p rules) or ``"auto"``
+            (product while p ≤ 10).
+        premises: ``"auto"`` (entries chosen by QR), ``"paper"`` (z1..z5 of §8, two-link
+            arms), entry names (``["D[0,1]", "C[1,0]", ...]``), callables x -> float, or
+            (name, callable) pairs. Hand-given premises get least-squares affine maps.
+        rank_tol: relative rank tolerance of the pivoted QR.
+        constant_tol: an entry with std ≤ constant_tol · (group's max |entry|) is constant.
+        margin: the premise bounds are widened on both sides by margin × range.
+        polish: refine the sampled premise extremes by a bounded local search over q
+            (:func:`nfdi.fuzzy.bounds.premise_bounds`).
+        fit_tol: largest allowed affine-fit residual (max |error| / group's max |entry|).
+        max_rules: largest product rule base accepted when asked for explicitly.
+        certify: compute the exactness certificate (on held-out states).
+        certificate_states: uniform states, and again velocity-corner states, to certify on.
+
+    Returns:
+        The :class:`SectorModel`.
+
+    Raises:
+        ConfigError: bad δ, sample count, structure, premises, or a product base too large.
+        MissingLimitError: default box and a joint without velocity limit.
+        ExtractionError: the premises do not span the model (fit residual above fit_tol).
+    """
+    t_start = time.perf_counter()
+    n = int(robot.n)
+    if not (isinstance(delta, int | float) and math.isfinite(delta) and delta > 0):
+        raise ConfigError(f"delta (δ, the control period in s) must be a finite number > 0, "
+                          f"got {delta!r}")
+    if not (isinstance(samples, int | np.integer) and samples >= 32):
+        raise ConfigError(f"samples must be an integer ≥ 32, got {samples!r}")
+    if structure not in ("auto", "product", "additive"):
+        raise ConfigError(f"structure must be 'auto', 'product' or 'additive', got {structure!r}")
+    for name, value in (("rank_tol", rank_tol), ("fit_tol", fit_tol), ("margin", margin),
+                        ("constant_tol", constant_tol)):
+        if not (math.isfinite(value) and value >= 0):
+            raise ConfigError(f"{name} must be a finite number ≥ 0, got {value!r}")
+    if box is None:
+        box = StateBox.from_robot(robot)
+    elif not isinstance(box, StateBox):
+        raise ConfigError(f"box must be a StateBox or None, got {type(box).__name__}")
+    if box.n != n:
+        raise ShapeError(f"state box has {box.n} joints, robot '{robot.name}' has {n}")
+    chosen = _resolve_premises(robot, premises, n)
+    timing: dict[str, float] = {}
+
+    t = time.perf_counter()
+    X = box.sample(int(samples), seed=seed)
+    D, C, g, B = sample_terms(robot, X)
+    timing["terms"] = time.perf_counter() - t
+
+    t = time.perf_counter()
+    columns = _group_columns(n)
+    Y = _group_matrices(D, C, g)
+    group_stats: dict[str, dict[str, Any]] = {}
+    if chosen == "auto":
+        entries: list[tuple[str, int, int]] = []
+        picks = {}
+        for grp in GROUPS:
+            idx, constant = select_entries(Y[grp], rank_tol=rank_tol, constant_tol=constant_tol)
+            picks[grp] = (idx, constant)
+            entries += [(grp, *columns[grp][i]) for i in idx]
+        if not entries:
+            raise ExtractionError(f"robot '{robot.name}': every entry of D, C, g is constant "
+                                  "over the box; nothing to extract")
+        prem: PremiseSet = EntryPremises(robot, entries)
+    elif chosen == "paper":
+        prem = PaperPremises.fit(robot, seed=seed)
+        picks = None
+    else:
+        prem = chosen
+        picks = None
+    if isinstance(prem, EntryPremises):
+        Z = prem.from_terms(D, C, g)
+    else:
+        Z = prem.values_batch(X)
+    if not np.all(np.isfinite(Z)):
+        raise ExtractionError("premise values are not finite at some sample states")
+    timing["select"] = time.perf_counter() - t
+
+    # affine maps, per group, on that group's premises (or all, for user premises)
+    t = time.perf_counter()
+    p = prem.p
+    groups = np.array(prem.groups)
+    coef: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+    for grp in GROUPS:
+        cols = np.flatnonzero((groups == grp) | (groups == "user"))
+        Yg = Y[grp]
+        scale = max(float(np.abs(Yg).max(initial=0.0)), np.finfo(float).tiny)
+        c, G, res = fit_affine(Z[:, cols], Yg)
+        if picks is not None:  # auto: premises are entries, constants are constants
+            idx, constant = picks[grp]
+            G[:, idx] = np.eye(len(idx))  # cols are exactly this group's premises
+            c[idx] = 0.0
+            G[:, constant] = 0.0
+            c[constant] = Yg[:, constant].mean(axis=0)
+            res = np.abs(Yg - c - Z[:, cols] @ G).max(axis=0)
+        Gfull = np.zeros((p, Yg.shape[1]))
+        Gfull[cols] = G
+        coef[grp] = (c, Gfull)
+        rel = res / scale
+        worst = int(np.argmax(rel)) if rel.size else 0
+        group_stats[grp] = {
+            "entries": int(Yg.shape[1]),
+            "constant": int(picks[grp][1].sum()) if picks is not None else None,
+            "premises": int(cols.size),
+            "residual": float(rel.max(initial=0.0)),
+        }
+        if rel.size and rel[worst] > fit_tol:
+            a, b = columns[grp][worst]
+            what = ("the automatically chosen premises" if picks is not None
+                    else "the given premises do not span the model:")
+            raise ExtractionError(
+                f"robot '{robot.name}': {what} entry {entry_name(grp, a, b)} is not affine in "
+                f"them (relative residual {rel[worst]:.2e} > fit_tol {fit_tol:.1e})"
+                + ("; lower rank_tol" if picks is not None else
+                   "; add premises or use premises='auto'")
+            )
+    affine = _affine_from_groups(coef, n, p)
+    timing["fit"] = time.perf_counter() - t
+
+    if structure == "auto":
+        structure = "product" if p <= MAX_AUTO_PRODUCT_PREMISES else "additive"
+    check_structure(structure, p, max_rules)
+
+    t = time.perf_counter()
+    lower, upper, bound_info = premise_bounds(prem, X, Z, B, box, margin=margin, seed=seed,
+                                              polish=polish)
+    timing["bounds"] = time.perf_counter() - t
+
+    t = time.perf_counter()
+    rules = RuleBase.from_affine(prem, lower, upper, structure, affine, float(delta),
+                                 meta={"kind": "exact"})
+    lam_min = np.linalg.eigvalsh(D)[:, 0]
+    if np.any(lam_min <= 0):
+        raise ExtractionError(f"robot '{robot.name}': D(q) is not positive definite at some "
+                              "sample states")
+    alpha_M = float(delta / min_inertia_eigenvalue(robot, box, lam_min, X[:, :n],
+                                                   polish=polish))  # α_M = max ‖M⁻¹‖
+    timing["rules"] = time.perf_counter() - t
+
+    settings = {
+        "samples": int(samples), "seed": int(seed), "rank_tol": float(rank_tol),
+        "constant_tol": float(constant_tol), "margin": float(margin), "polish": bool(polish),
+        "fit_tol": float(fit_tol),
+        "premises": premises if isinstance(premises, str) else "given",
+        "certificate_states": int(certificate_states),
+    }
+    model = SectorModel(robot=robot, box=box, delta=float(delta), premises=prem, rules=rules,
+                        affine=affine, structure=structure, alpha_M_estimate=alpha_M,
+                        settings=settings, info={"groups": group_stats, "bounds": bound_info})
+    timing["extraction"] = time.perf_counter() - t_start
+    if certify:
+        t = time.perf_counter()
+        model.certificate = compute_certificate(model, n_uniform=certificate_states,
+                                                n_corners=certificate_states,
+                                                seed=seed + 1_000_003)
+        timing["certificate"] = time.perf_counter() - t
+    model.info["timing"] = timing
+    model.info["extraction_seconds"] = timing["extraction"]
+    return model
+
+
+def _affine_from_groups(coef: dict[str, tuple[np.ndarray, np.ndarray]], n: int, p: int
+                        ) -> AffineMaps:
+    """Assemble AffineMaps from per-group (constant, coefficients) of vech D, vec C, g."""
+    iu = np.triu_indices(n)
+    cD, GDv = coef["D"]
+    D0 = np.zeros((n, n))
+    D0[iu] = cD
+    D0[iu[1], iu[0]] = cD
+    GD = np.zeros((p, n, n))
+    GD[:, iu[0], iu[1]] = GDv
+    GD[:, iu[1], iu[0]] = GDv
+    cC, GCv = coef["C"]
+    return AffineMaps(D0=D0, GD=GD, C0=cC.reshape(n, n), GC=GCv.reshape(p, n, n),
+                      g0=coef["g"][0], Gg=coef["g"][1])
+

@@ -1,0 +1,191 @@
+"""The sector model: premises, affine maps z -> (D, C, g), the rule base and its certificate.
+
+THEORY.md §1–§2: with premises z(x) the model is affine in z with constant coefficients,
+
+    D(q) = D^c + Σ_j z_j G_j^D,   C(q, q̇) = C^c + Σ_j z_j G_j^C,   g(q) = g^c + Σ_j z_j G_j^g,
+
+and M = D/δ, A = [0, M − C], b = −g. A :class:`SectorModel` is what a controller receives
+(it may read only the antecedent side: premise values, firing strengths, bounds, δ, α_M).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from nfdi.errors import ModelMismatchError
+from nfdi.fuzzy.box import StateBox
+from nfdi.fuzzy.certificate import Certificate
+from nfdi.fuzzy.premises import PremiseSet
+from nfdi.fuzzy.rules import RuleBase
+
+__all__ = ["AffineMaps", "SectorModel"]
+
+
+@dataclass(frozen=True)
+class AffineMaps:
+    """X(z) = X^c + Σ_j z_j G_j^X for X ∈ {D, C, g} (THEORY.md §2).
+
+    Attributes:
+        D0 (n, n), GD (p, n, n), C0 (n, n), GC (p, n, n), g0 (n,), Gg (p, n).
+    """
+
+    D0: np.ndarray
+    GD: np.ndarray
+    C0: np.ndarray
+    GC: np.ndarray
+    g0: np.ndarray
+    Gg: np.ndarray
+
+    ARRAYS = ("D0", "GD", "C0", "GC", "g0", "Gg")
+
+    def __post_init__(self) -> None:
+        for name in self.ARRAYS:
+            a = np.array(getattr(self, name), dtype=float)
+            a.setflags(write=False)
+            object.__setattr__(self, name, a)
+
+    def at(self, Z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(D, C, g) at premise vectors Z (N, p) -> (N, n, n), (N, n, n), (N, n)."""
+        Z = np.atleast_2d(Z)
+        N = Z.shape[0]
+        n = self.g0.shape[0]
+        D = self.D0.ravel() + Z @ self.GD.reshape(-1, n * n)
+        C = self.C0.ravel() + Z @ self.GC.reshape(-1, n * n)
+        g = self.g0 + Z @ self.Gg
+        return D.reshape(N, n, n), C.reshape(N, n, n), g
+
+
+@dataclass
+class SectorModel:
+    """An exact T-S model of a robot over a state box (THEORY.md §1–§2).
+
+    Attributes:
+        robot: the nominal ``nfdi.Robot``.
+        box: the :class:`StateBox`.
+        delta: control period δ the consequents M = D/δ were built for.
+        premises: the premise functions.
+        rules: the rule base with the true consequents.
+        affine: the affine maps z -> D, C, g.
+        structure: ``"product"`` or ``"additive"``.
+        alpha_M_estimate: α_M = max over box samples of ‖M⁻¹‖ = δ / λ_min(D) (§5).
+        certificate: exactness figures (None until certified).
+        settings: extraction settings (samples, seed, tolerances, margin).
+        info: extraction diagnostics (per-group counts, fit residuals, timing).
+    """
+
+    robot: Any
+    box: StateBox
+    delta: float
+    premises: PremiseSet
+    rules: RuleBase
+    affine: AffineMaps
+    structure: str
+    alpha_M_estimate: float
+    certificate: Certificate | None = None
+    settings: dict[str, Any] = field(default_factory=dict)
+    info: dict[str, Any] = field(default_factory=dict)
+
+    # ------------------------------------------------------------------ controller side
+    @property
+    def n(self) -> int:
+        """Number of joints n."""
+        return int(self.robot.n)
+
+    @property
+    def n_premises(self) -> int:
+        """Number of premises p."""
+        return self.premises.p
+
+    @property
+    def n_rules(self) -> int:
+        """Number of rules m."""
+        return self.rules.n_rules
+
+    @property
+    def premise_names(self) -> tuple[str, ...]:
+        """Human-readable premise names, e.g. ``C[1,0](q, q̇)``."""
+        return self.premises.names
+
+    def premise_values(self, x: np.ndarray) -> np.ndarray:
+        """z(x) (p,) from the nominal robot at x = [q; q̇] (2n,)."""
+        return self.premises.values(x)
+
+    def firing_strengths(self, x: np.ndarray) -> np.ndarray:
+        """θ(z(x)) (m,) at x = [q; q̇] (THEORY.md §2)."""
+        return self.rules.firing_strengths(self.premises.values(x))
+
+    def check_delta(self, delta: float) -> None:
+        """Raise ModelMismatchError unless ``delta`` equals the model's δ."""
+        if not math.isclose(float(delta), self.delta, rel_tol=1e-12, abs_tol=0.0):
+            raise ModelMismatchError(
+                f"the sector model of '{self.robot.name}' was built for δ = {self.delta} s "
+                f"(M = D/δ), but is used with δ = {delta} s; re-extract with delta={delta}"
+            )
+
+    # ------------------------------------------------------------------ priors
+    def exact_priors(self) -> RuleBase:
+        """The true consequents (for checks and as an upper bound on prior quality)."""
+        return self.rules.with_consequents(self.rules.M, self.rules.A, self.rules.b,
+                                           meta={"kind": "exact"})
+
+    def rule_priors(self, fraction: float = 0.5, seed: int = 0) -> RuleBase:
+        """The paper's priors: every consequent entry × U[1, 1+fraction] (THEORY.md §2)."""
+        return self.rules.perturbed(fraction=fraction, seed=seed)
+
+    def physical_priors(self, fraction: float = 0.5, seed: int = 0, *,
+                        samples: int | None = None) -> RuleBase:
+        """Consequents of ``robot.perturbed(fraction, seed)`` over these antecedents (§2)."""
+        from nfdi.fuzzy.priors import physical_priors
+
+        return physical_priors(self, fraction=fraction, seed=seed, samples=samples)
+
+    # ------------------------------------------------------------------ persistence
+    def save(self, path: str | Path) -> Path:
+        """Save to ``path`` (.npz with a JSON header); see :mod:`nfdi.fuzzy.io`."""
+        from nfdi.fuzzy.io import save_model
+
+        return save_model(self, path)
+
+    @classmethod
+    def load(cls, path: str | Path, robot: Any = None) -> SectorModel:
+        """Load a saved model; see :func:`nfdi.fuzzy.io.load_model`."""
+        from nfdi.fuzzy.io import load_model
+
+        return load_model(path, robot=robot)
+
+    # ------------------------------------------------------------------ summary
+    def __str__(self) -> str:
+        lines = [
+            f"SectorModel of '{self.robot.name}' (n = {self.n}), δ = {self.delta:g} s, "
+            f"structure {self.structure}: p = {self.n_premises} premises, m = {self.n_rules} "
+            f"rules, nr = (3n+1)m = {(3 * self.n + 1) * self.n_rules}",
+        ]
+        groups = self.info.get("groups")
+        if groups:
+            lines.append("  groups: " + "; ".join(
+                f"{g}: {s['entries']} entries, "
+                + (f"{s['constant']} constant, " if s.get("constant") is not None else "")
+                + f"{s['premises']} premises, fit residual {s['residual']:.1e}"
+                for g, s in groups.items()))
+        width = max(len(nm) for nm in self.premise_names)
+        lines.append("  premises:")
+        for nm, lo, hi in zip(self.premise_names, self.rules.lower, self.rules.upper,
+                              strict=True):
+            lines.append(f"    {nm:<{width}}  ∈ [{lo:+.6g}, {hi:+.6g}]")
+        lines.append(f"  α_M estimate (max ‖M⁻¹‖ over the box): {self.alpha_M_estimate:.4g}")
+        if self.certificate is not None:
+            lines.append(f"  certificate: {self.certificate}")
+        if "extraction_seconds" in self.info:
+            lines.append(f"  extraction: {self.settings.get('samples')} samples in "
+                         f"{self.info['extraction_seconds']:.2f} s")
+        return "\n".join(lines)
+
+    def __repr__(self) -> str:
+        return (f"SectorModel(robot={self.robot.name!r}, delta={self.delta}, "
+                f"structure={self.structure!r}, n_premises={self.n_premises}, "
+                f"n_rules={self.n_rules})")

@@ -1,0 +1,465 @@
+"""The DNF dynamic-inversion adaptive controller (THEORY.md §3–§6, paper eqs. (5)–(25)).
+
+Per control step k, with θ = θ(z(x(k))) the firing strengths of the model's antecedents and
+M̂_i = M_i^0 + ΔM̂_i, Â_i = A_i^0 + ΔÂ_i, b̂_i = b_i^0 + Δb̂_i the rule estimates:
+
+    S = C (x − x_d),  S_0 = C (x̂ − x_d),  S_e = C x̃,  x̃ = x − x̂,  C = [Λ, I]   (5),(12),(18)
+    h  = (a Λ δ − I) q̇ + r̄ S + C (x_d(k) − x_d(k+1)),  r̄ = I − r                (8)
+    ĥ  = (a Λ δ − I) q̂̇ + r̄_0 S_0 + C (x_d(k) − x_d(k+1)),  r̄_0 = I − r_0      (14)
+    h̄  = h + (r − r_0) S_0
+    u_Ic = −Σ θ_i (M_i^0 ĥ + A_i^0 x̂ + b_i^0),  u_Ia = −Σ θ_i (ΔM̂_i ĥ + ΔÂ_i x̂ + Δb̂_i)  (16)
+    u_p  = −Σ θ_i (M̂_i ((a Λ δ − I) q̇_e + r̄ S_e) + Â_i x̃)                     (20)
+    Y    = [θ ⊗ h̄; θ ⊗ x; θ],  Ŵ = [ΔM̂_1 … ΔM̂_m, ΔÂ_1 … ΔÂ_m, Δb̂_1 … Δb̂_m]     (22)
+    u_n  = −p_a G sat(S_e / A),  p_a = Σ |y_j|,  A_l = α_M (p + g_l)² p_a / (2 r_l g_l)   (23)
+    u    = u_Ic + u_Ia + u_p + u_n                                                (17)
+    Ŵ   ← Ŵ + η r S_e(k) Y(k−1)ᵀ [/ (1 + ‖Y(k−1)‖²)] + σ (W_0 − Ŵ)               (25)
+
+and the DNF state moves along q̂(k+1) = q̂ + a δ q̂̇, q̂̇(k+1) = r_0 S_0 − Λ (q̂(k+1) − q_d(k+1))
++ q̇_d(k+1), so that S_0(k+1) = r_0 S_0(k) (15).
+
+Hot path. Everything above except θ, p_a and the sector is linear in
+ξ = [x; x̂; x_d(k); x_d(k+1); 1], so one constant matrix L gives the three vectors
+φ̂ = [ĥ; x̂; 1], ψ = [(aΛδ − I) q̇_e + r̄ S_e; x̃; 0], φ = [h̄; x; 1] (Y = θ ⊗ φ), S_e, S_0, S
+and x̂(k+1) in one product. Priors and weights live in one stacked array (2 n (3n+1), m) (per
+rule [M_i^0 | A_i^0 | b_i^0] over [ΔM̂_i | ΔÂ_i | Δb̂_i]); one matvec with θ blends all of
+them, one (2n × (3n+1)) · ((3n+1) × 3) product gives u_Ic, u_Ia, u_p and u_I + u_p, and the
+learning law is one rank-one update (η r S_e ⊗ φ) θᵀ. No Python loop over rules or joints.
+The controller reads the model's antecedents and the priors only, never the true consequents.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from nfdi.control.base import Controller
+from nfdi.control.gains import DNFGains
+from nfdi.errors import ConfigError, ModelMismatchError, ShapeError
+
+__all__ = ["DIAGNOSTIC_KEYS", "DNFController", "regressor_vector", "weights_to_paper_layout"]
+
+DIAGNOSTIC_KEYS = (
+    "u_I",
+    "u_Ic",
+    "u_Ia",
+    "u_p",
+    "u_n",
+    "W_norm",
+    "p",
+    "h",
+    "sector_hit",
+    "premise_clipped",
+    "S",
+    "S0",
+    "Se",
+    "x_hat",
+    "learning_frozen",
+    "sector",
+    "dnf_error",
+)
+
+
+def regressor_vector(theta: np.ndarray, h_bar: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """Y = [θ ⊗ h̄; θ ⊗ x; θ] ∈ R^{(3n+1) m} in the paper's order (THEORY §5, eq. (22))."""
+    theta = np.asarray(theta, dtype=float)
+    return np.concatenate([np.outer(theta, h_bar).ravel(), np.outer(theta, x).ravel(), theta])
+
+
+def weights_to_paper_layout(per_rule: np.ndarray) -> np.ndarray:
+    """(m, n, 3n+1) per-rule blocks [ΔM_i | ΔA_i | Δb_i] → Ŵ (n, (3n+1) m) of eq. (22)."""
+    m, n, _ = per_rule.shape
+    wm = per_rule[:, :, :n].transpose(1, 0, 2).reshape(n, m * n)
+    wa = per_rule[:, :, n : 3 * n].transpose(1, 0, 2).reshape(n, 2 * n * m)
+    wb = per_rule[:, :, 3 * n].T
+    return np.concatenate([wm, wa, wb], axis=1)
+
+
+def _per_rule_from_paper_layout(w: np.ndarray, m: int, n: int) -> np.ndarray:
+    out = np.empty((m, n, 3 * n + 1))
+    out[:, :, :n] = w[:, : m * n].reshape(n, m, n).transpose(1, 0, 2)
+    out[:, :, n : 3 * n] = w[:, m * n : 3 * m * n].reshape(n, m, 2 * n).transpose(1, 0, 2)
+    out[:, :, 3 * n] = w[:, 3 * m * n :].T
+    return out
+
+
+def _premise_bounds(model: Any) -> tuple[np.ndarray, np.ndarray] | None:
+    """(z_min, z_max) of the model's antecedents, if the model exposes them."""
+    for owner in (getattr(model, "rules", None), model):
+        for lo, hi in (("lower", "upper"), ("z_min", "z_max")):
+            if owner is not None and hasattr(owner, lo) and hasattr(owner, hi):
+                return (
+                    np.asarray(getattr(owner, lo), dtype=float).ravel(),
+                    np.asarray(getattr(owner, hi), dtype=float).ravel(),
+                )
+    return None
+
+
+def _linear_map(n: int, lam, r, r0, a, eta, delta) -> np.ndarray:
+    """L ξ = [φ̂; ψ; φ; S_e; S_0; S; x̂(k+1); q̂ − q_d; η r S_e; r S_e], ξ = [x; x̂; x_d; x_d⁺; 1]."""
+    two, width = 2 * n, 8 * n + 1
+    eye = np.eye(two)
+
+    def sel(block: int) -> np.ndarray:  # 2n × width selector of x, x̂, x_d(k), x_d(k+1)
+        out = np.zeros((two, width))
+        out[:, block * two : (block + 1) * two] = eye
+        return out
+
+    X, Xh, Xd, Xd1 = sel(0), sel(1), sel(2), sel(3)
+    one = np.zeros((1, width))
+    one[0, -1] = 1.0
+    zero = np.zeros((1, width))
+    Cm = np.hstack([np.diag(lam), np.eye(n)])  # metric C = [Λ, I]
+    Q, V = np.hstack([np.eye(n), np.zeros((n, n))]), np.hstack([np.zeros((n, n)), np.eye(n)])
+    ald = np.diag(a * lam * delta - 1.0)  # a Λ δ − I
+    Se, S0, S = Cm @ (X - Xh), Cm @ (Xh - Xd), Cm @ (X - Xd)
+    Cdd = Cm @ (Xd - Xd1)
+    h_hat = ald @ V @ Xh + np.diag(1.0 - r0) @ S0 + Cdd
+    v = ald @ V @ (X - Xh) + np.diag(1.0 - r) @ Se
+    h_bar = ald @ V @ X + np.diag(1.0 - r) @ S + Cdd + np.diag(r - r0) @ S0
+    q_next = Q @ Xh + np.diag(a * delta) @ V @ Xh
+    qd_next = np.diag(r0) @ S0 - np.diag(lam) @ (q_next - Q @ Xd1) + V @ Xd1
+    blocks = [h_hat, Xh, one, v, X - Xh, zero, h_bar, X, one, Se, S0, S, q_next, qd_next]
+    blocks += [Q @ (Xh - Xd), np.diag(eta * r) @ Se, np.diag(r) @ Se]
+    return np.vstack(blocks)
+
+
+_add_reduce = np.add.reduce
+_max_reduce = np.maximum.reduce
+
+
+class DNFController(Controller):
+    """Neuro-fuzzy dynamic-inversion adaptive controller (THEORY.md §3–§6).
+
+    Args:
+        model: the sector model (antecedents: ``premise_values``, ``rules.firing_strengths``,
+            ``delta``, ``n``, ``n_rules``; ``alpha_M_estimate`` when α_M is estimated).
+        priors: RuleBase whose ``M`` (m,n,n), ``A`` (m,n,2n), ``b`` (m,n) are the priors
+            M_i^0, A_i^0, b_i^0 (the only consequents the controller reads).
+        gains: :class:`~nfdi.control.gains.DNFGains` (default ``DNFGains()``).
+        W0: prior weight W_0 (n, (3n+1) m) in the paper's column order (eq. (22)); 0 if None.
+        name: label for tables and figures.
+
+    Raises:
+        ModelMismatchError: priors of another shape than the model, or δ ≠ model.delta.
+        ConfigError: invalid gains (see :class:`DNFGains`), non-finite priors or W0.
+    """
+
+    def __init__(
+        self,
+        model: Any,
+        priors: Any,
+        gains: DNFGains | None = None,
+        *,
+        W0: np.ndarray | None = None,
+        name: str = "dnf",
+    ) -> None:
+        g = DNFGains() if gains is None else gains
+        if not isinstance(g, DNFGains):
+            raise ConfigError(f"gains must be a DNFGains, got {type(g).__name__}")
+        self.gains, self.model, self.name = g, model, name
+        n, m = int(model.n), int(model.n_rules)
+        self.n, self.m = n, m
+        self.delta = float(model.delta)
+        alpha_est = model.alpha_M_estimate if isinstance(g.alpha_M, str) else None
+        self.resolved = res = g.resolve(n, self.delta, alpha_est)
+        self.K = K = 3 * n + 1
+        self.nr = K * m  # nr = (3n+1) m
+        nk = n * K
+        self._nk = nk
+
+        per_rule = np.zeros((m, n, K))  # priors → per-rule blocks [M0 | A0 | b0]
+        for key, shape, cols in (
+            ("M", (m, n, n), slice(0, n)),
+            ("A", (m, n, 2 * n), slice(n, 3 * n)),
+            ("b", (m, n), 3 * n),
+        ):
+            arr = np.asarray(getattr(priors, key), dtype=float)
+            if arr.shape != shape:
+                raise ModelMismatchError(
+                    f"priors.{key} has shape {arr.shape}; the model ({n} joints, {m} rules) "
+                    f"needs {shape}"
+                )
+            if not np.all(np.isfinite(arr)):
+                raise ConfigError(f"priors.{key} contains non-finite values")
+            per_rule[:, :, cols] = arr
+        self._PW = np.zeros((2 * nk, m))  # rows: blended-prior then blended-weight entries
+        self._PW[:nk] = per_rule.transpose(1, 2, 0).reshape(nk, m)
+        self._W = self._PW[nk:]  # (n K, m) contiguous view: Ŵ, per joint row a, column c
+
+        self._W0 = None
+        if W0 is not None:
+            w0 = np.asarray(W0, dtype=float)
+            if w0.shape != (n, self.nr):
+                raise ShapeError(
+                    f"W0 must have shape (n, (3n+1) m) = {(n, self.nr)}, got {w0.shape}"
+                )
+            if not np.all(np.isfinite(w0)):
+                raise ConfigError("W0 contains non-finite values")
+            self._W0 = self._to_internal(w0)
+
+        bounds = _premise_bounds(model)
+        self._zlo, self._zhi = (None, None) if bounds is None else bounds
+        self._L = _linear_map(n, res.lam, res.r, res.r0, res.a, res.eta, self.delta)
+        o = 3 * K + 6 * n
+        self._sl_eta_rSe, self._sl_rSe = slice(o, o + n), slice(o + n, o + 2 * n)
+        self._xi_shape = (8 * n + 1,)
+        self._one = np.ones(1)
+        self._sum_neg = -np.hstack([np.eye(n), np.eye(n)])  # −[I, I]: −(prior + weight part)
+        self._inv_r = 1.0 / res.r
+        self._eta_r = res.eta * res.r
+        self._alpha_M = res.alpha_M
+        self._sigma = float(g.sigma)
+        self._learn = g.learning_law != "off"
+        self._normalized = g.learning_law == "normalized"
+        self._prev_regressor = g.learning_regressor == "previous"
+        self._theta_measured = g.theta_source == "measured"
+        self._adaptive = g.vsc_adaptation == "adaptive"
+        self._derived = g.sector_denominator == "derived"
+        self._use_un, self._anti_windup = bool(g.use_un), bool(g.anti_windup)
+        self._zero_n = np.zeros(n)
+        self._x_hat = np.zeros(2 * n)
+        self._last: dict[str, Any] | None = None
+        self._reset_adaptive_state()
+        self._started = False
+
+    def _to_internal(self, w: np.ndarray) -> np.ndarray:
+        per_rule = _per_rule_from_paper_layout(w, self.m, self.n)
+        return per_rule.transpose(1, 2, 0).reshape(self._nk, self.m)
+
+    # ------------------------------------------------------------------ state handling
+    def _reset_adaptive_state(self) -> None:
+        g = self.gains
+        self._W[...] = 0.0 if self._W0 is None else self._W0
+        if g.weight_init == "random" and g.weight_init_scale > 0:
+            rng = np.random.default_rng(g.seed)
+            self._W += g.weight_init_scale * rng.standard_normal(self._W.shape)
+        self._p, self._h = g.p_start, g.h_start
+        self._theta_prev: np.ndarray | None = None
+        self._phi_prev: np.ndarray | None = None
+        self._Y2_prev = 0.0
+        self._saturated = False
+
+    def reset(self, x0: np.ndarray, xd0: np.ndarray) -> None:
+        """Start a run: x̂(0) = x(0), Ŵ(0) (= W_0, or W_0 + seeded noise), p = p_0, h = h_0."""
+        x0 = self._check_state("x0", x0)
+        self._check_state("xd0", xd0)
+        self._x_hat = x0.copy()
+        self._reset_adaptive_state()
+        self._started = True
+        self._last = None
+
+    def _check_state(self, name: str, x: Any) -> np.ndarray:
+        arr = np.asarray(x, dtype=float)
+        if arr.shape != (2 * self.n,):
+            raise ShapeError(f"{name} must have shape (2n,) = ({2 * self.n},), got {arr.shape}")
+        return arr
+
+    def notify_saturation(self, saturated: bool) -> None:
+        """Record whether u(k) was clipped; with anti-windup the next update is skipped."""
+        self._saturated = bool(saturated)
+
+    # ------------------------------------------------------------------ the law
+    def step(
+        self,
+        k: int,
+        x: np.ndarray,
+        xd_k: np.ndarray,
+        xd_k1: np.ndarray,
+        qdd_k: np.ndarray | None = None,
+    ) -> np.ndarray:
+        """Return u(k) = u_Ic + u_Ia + u_p + u_n (THEORY §4–§5) and advance Ŵ and x̂."""
+        if not self._started:
+            self.reset(x, xd_k)
+        n, K, two = self.n, self.K, 2 * self.n
+        try:
+            xi = np.concatenate((x, self._x_hat, xd_k, xd_k1, self._one))
+        except ValueError as exc:
+            raise ShapeError(f"step expects x, xd_k, xd_k1 of shape ({two},): {exc}") from exc
+        if xi.shape != self._xi_shape:
+            raise ShapeError(
+                f"step expects x, xd_k, xd_k1 of shape ({two},), got {np.shape(x)}, "
+                f"{np.shape(xd_k)}, {np.shape(xd_k1)}"
+            )
+        lin = self._L @ xi
+        Phi3 = lin[: 3 * K].reshape(3, K)  # rows φ̂, ψ, φ
+        phi = Phi3[2]
+
+        z = self.model.premise_values(xi[:two] if self._theta_measured else self._x_hat)
+        theta = np.array(self.model.rules.firing_strengths(z), dtype=float)
+
+        frozen = self._saturated and self._anti_windup
+        eta_rSe = lin[self._sl_eta_rSe]
+        if self._learn and self._prev_regressor and self._theta_prev is not None and not frozen:
+            self._update_weights(eta_rSe, self._theta_prev, self._phi_prev, self._Y2_prev)
+
+        B = (self._PW @ theta).reshape(two, K)  # [M0 | A0 | b0] over [ΔM̂ | ΔÂ | Δb̂], blended
+        R = B @ Phi3.T  # (2n, 3)
+        p_a = float(_add_reduce(np.abs(phi)))  # Σ|y_j| = Σθ · ‖φ‖₁ with Σθ = 1
+        Y2 = float(theta @ theta) * float(phi @ phi) if self._normalized else 0.0  # ‖Y‖²
+
+        # NF variable-structure term (23)–(24)
+        p, h = self._p, self._h
+        kappa = self._alpha_M * (p + h) ** 2 / (2.0 * ((h - p) if self._derived else h))
+        scale = kappa * p_a  # A_l = scale / r_l
+        s = lin[self._sl_rSe] * (1.0 / scale)  # s_e,l / A_l
+        abs_s = np.abs(s)
+        hit = bool(_max_reduce(abs_s) > 1.0)
+        u = self._sum_neg @ R[:, 2]  # u_I + u_p = −Σθ(M̂_i h̄ + Â_i x + b̂_i)
+        if self._use_un:
+            u_n = (-p_a * h) * (s / np.maximum(abs_s, 1.0) if hit else s)
+            u += u_n
+        else:
+            u_n = self._zero_n
+        if self._adaptive:
+            g = self.gains
+            if hit:
+                self._p = min(p / g.alpha0, g.weight_bound_max)
+                self._h = min(h / g.alpha0, g.vsc_gain_max)
+            else:
+                self._p = max(p * g.alpha0, g.weight_bound_min)
+                self._h = max(h * g.alpha0, g.vsc_gain_min)
+
+        W_norm = None
+        if self._learn and not self._prev_regressor and not frozen:
+            W_norm = float(np.sqrt(np.vdot(self._W, self._W)))
+            self._update_weights(eta_rSe, theta, phi, Y2)
+
+        x_hat = self._x_hat
+        o = 3 * K + 3 * n
+        self._x_hat = lin[o : o + two]  # DNF state: S_0(k+1) = r_0 S_0(k) by construction
+        self._theta_prev, self._phi_prev, self._Y2_prev = theta, phi, Y2
+        self._last = {
+            "R": R, "lin": lin, "z": z, "x_hat": x_hat, "u_n": u_n, "p": p, "h": h,
+            "hit": hit, "sector_scale": scale, "frozen": bool(frozen and self._learn),
+            "W_norm": W_norm,
+        }  # fmt: skip
+        return u
+
+    def _update_weights(
+        self, eta_rSe: np.ndarray, theta: np.ndarray, phi: np.ndarray, Y2: float
+    ) -> None:
+        """Ŵ ← Ŵ + η r S_e Yᵀ [/(1 + ‖Y‖²)] + σ (W_0 − Ŵ) with Y = θ ⊗ φ (THEORY §6)."""
+        W = self._W
+        gvec = eta_rSe * (1.0 / (1.0 + Y2)) if self._normalized else eta_rSe
+        if self._sigma:
+            W *= 1.0 - self._sigma
+            if self._W0 is not None:
+                W += self._sigma * self._W0
+        W += np.multiply.outer(np.multiply.outer(gvec, phi).ravel(), theta)
+
+    # ------------------------------------------------------------------ read-outs
+    def diagnostics(self) -> dict[str, Any]:
+        """Last step's terms (fixed keys, :data:`DIAGNOSTIC_KEYS`; shapes constant).
+
+        u_I, u_Ic, u_Ia, u_p, u_n, S, S0, Se, sector (A_l), dnf_error (q̂ − q_d): (n,);
+        x_hat (x̂(k), 2n); W_norm (‖Ŵ(k)‖_F, the weights u(k) used), p (weight bound),
+        h (VSC gain): float; sector_hit (any |s_e,l| > A_l), learning_frozen: bool;
+        premise_clipped (premises outside [z_min, z_max]): int.
+        """
+        n, K = self.n, self.K
+        last = self._last
+        if last is None:
+            zeros = np.zeros(n)
+            out = {key: zeros.copy() for key in DIAGNOSTIC_KEYS}
+            out.update(
+                W_norm=float(np.sqrt(np.vdot(self._W, self._W))), p=self._p, h=self._h,
+                sector_hit=False, premise_clipped=0, x_hat=self._x_hat.copy(),
+                learning_frozen=False,
+            )  # fmt: skip
+            return out
+        R, lin = last["R"], last["lin"]
+        u_Ic, u_Ia = -R[:n, 0], -R[n:, 0]
+        o = 3 * K
+        W_norm = last["W_norm"]
+        if W_norm is None:
+            W_norm = float(np.sqrt(np.vdot(self._W, self._W)))
+        clipped = 0
+        if self._zlo is not None:
+            z = last["z"]
+            clipped = int(np.count_nonzero((z < self._zlo) | (z > self._zhi)))
+        return {
+            "u_I": u_Ic + u_Ia,
+            "u_Ic": u_Ic,
+            "u_Ia": u_Ia,
+            "u_p": -(R[:n, 1] + R[n:, 1]),
+            "u_n": np.array(last["u_n"]),
+            "W_norm": W_norm,
+            "p": last["p"],
+            "h": last["h"],
+            "sector_hit": last["hit"],
+            "premise_clipped": clipped,
+            "S": lin[o + 2 * n : o + 3 * n].copy(),
+            "S0": lin[o + n : o + 2 * n].copy(),
+            "Se": lin[o : o + n].copy(),
+            "x_hat": np.array(last["x_hat"]),
+            "learning_frozen": last["frozen"],
+            "sector": self._inv_r * last["sector_scale"],
+            "dnf_error": lin[o + 5 * n : o + 6 * n].copy(),
+        }
+
+    @property
+    def dnf_state(self) -> np.ndarray:
+        """x̂ = [q̂; q̂̇] for the next step (a copy)."""
+        return np.array(self._x_hat)
+
+    @property
+    def dnf_error(self) -> np.ndarray:
+        """q̂(k) − q_d(k) of the last step: the DNF state's own tracking error (THEORY §4)."""
+        return self.diagnostics()["dnf_error"]
+
+    @property
+    def weights(self) -> np.ndarray:
+        """Ŵ (n, (3n+1) m) in the paper's column order (eq. (22)), a copy."""
+        per_rule = self._W.reshape(self.n, self.K, self.m).transpose(2, 0, 1)
+        return weights_to_paper_layout(per_rule)
+
+    def set_weights(self, W: np.ndarray) -> None:
+        """Overwrite Ŵ (paper's layout, (n, (3n+1) m)); for tests and warm starts."""
+        w = np.asarray(W, dtype=float)
+        if w.shape != (self.n, self.nr):
+            raise ShapeError(f"W must have shape {(self.n, self.nr)}, got {w.shape}")
+        self._W[...] = self._to_internal(w)
+
+    @property
+    def regressor(self) -> np.ndarray:
+        """Y(k) of the last step in the paper's order (eq. (22))."""
+        if self._phi_prev is None:
+            return np.zeros(self.nr)
+        n, phi = self.n, self._phi_prev
+        return regressor_vector(self._theta_prev, phi[:n], phi[n : 3 * n])
+
+    @property
+    def weight_bound(self) -> float:
+        """Current p (weight bound of eq. (24))."""
+        return self._p
+
+    @property
+    def vsc_gain(self) -> float:
+        """Current h (G = h I of eq. (23))."""
+        return self._h
+
+    def config(self) -> dict[str, Any]:
+        """All gains, choices and resolved per-joint values (JSON-serialisable)."""
+        res = self.resolved
+        w0 = None if self._W0 is None else float(math.sqrt(np.vdot(self._W0, self._W0)))
+        return {
+            "name": self.name,
+            "type": "DNFController",
+            "delta": self.delta,
+            "n": self.n,
+            "n_rules": self.m,
+            "n_premises": int(getattr(self.model, "n_premises", -1)),
+            "n_weights": self.n * self.nr,
+            "gains": self.gains.to_dict(),
+            "resolved": {
+                "lam": res.lam.tolist(),
+                "r0": res.r0.tolist(),
+                "r": res.r.tolist(),
+                "eta": res.eta.tolist(),
+                "a": res.a.tolist(),
+                "alpha_M": res.alpha_M,
+            },
+            "W0_norm": w0,
+        }

@@ -1,0 +1,353 @@
+"""Gains and design choices of the DNF controller (THEORY.md §3–§6, paper eqs. (5)–(25)).
+
+:class:`DNFGains` is a frozen dataclass: the paper's numbers (``DNFGains.paper()``), the gains
+we ship for the shipped two-link arm (``DNFGains.tuned()``), and every **[choice]** THEORY.md
+leaves open, each with its default. Scalars broadcast to all joints; per-joint values are
+sequences of length n. Range checks that do not need n run on construction; those that do
+(lengths, 0 < a δ λ_l < 2, δ equal to the model's) run in :meth:`DNFGains.resolve`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from nfdi.errors import ConfigError, ModelMismatchError, ShapeError
+
+__all__ = ["DNFGains", "ResolvedGains"]
+
+PerJoint = float | Sequence[float]
+
+LEARNING_LAWS = ("normalized", "printed", "off")
+LEARNING_REGRESSORS = ("previous", "current")
+SECTOR_DENOMINATORS = ("printed", "derived")
+VSC_ADAPTATIONS = ("adaptive", "constant")
+R_CHOICES = ("r0", "exp")
+THETA_SOURCES = ("measured", "dnf")
+WEIGHT_INITS = ("w0", "random")
+
+
+def _choice(name: str, value: Any, valid: tuple[str, ...]) -> None:
+    if value not in valid:
+        raise ConfigError(f"DNFGains.{name}={value!r} is not a valid choice; choose one of {valid}")
+
+
+def _as_vector(name: str, value: PerJoint, n: int | None = None) -> np.ndarray:
+    try:
+        arr = np.atleast_1d(np.asarray(value, dtype=float))
+    except (TypeError, ValueError) as exc:
+        raise ConfigError(f"DNFGains.{name}={value!r} is not a number or a sequence") from exc
+    if arr.ndim != 1:
+        raise ShapeError(f"DNFGains.{name} must be a scalar or a 1-D sequence, got {arr.shape}")
+    if n is not None and arr.size not in (1, n):
+        raise ShapeError(
+            f"DNFGains.{name} has {arr.size} entries; the robot has n={n} joints "
+            "(give a scalar or n values)"
+        )
+    if not np.all(np.isfinite(arr)):
+        raise ConfigError(f"DNFGains.{name}={value!r} must be finite")
+    if n is not None and arr.size == 1:
+        arr = np.full(n, float(arr[0]))
+    return arr
+
+
+def _fmt(value: Any) -> str:
+    arr = np.atleast_1d(np.asarray(value, dtype=float))
+    return repr(float(arr[0])) if arr.size == 1 else np.array2string(arr, precision=6)
+
+
+def _jsonable(value: Any) -> Any:
+    if isinstance(value, (tuple, list, np.ndarray)):
+        return [float(v) for v in np.asarray(value, dtype=float).ravel()]
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
+@dataclass(frozen=True)
+class ResolvedGains:
+    """Per-joint arrays of a :class:`DNFGains` checked against one model (n joints, δ).
+
+    Attributes:
+        lam: Λ diagonal (n,).
+        r0: r_0 diagonal (n,).
+        r: r diagonal (n,) (r_0 or exp(−δ λ_l), or given).
+        eta: η diagonal (n,).
+        a: a(k) ≡ a, per joint (n,).
+        alpha_M: α_M (given or the model's estimate).
+        delta: δ.
+    """
+
+    lam: np.ndarray
+    r0: np.ndarray
+    r: np.ndarray
+    eta: np.ndarray
+    a: np.ndarray
+    alpha_M: float
+    delta: float
+
+
+@dataclass(frozen=True)
+class DNFGains:
+    """Gains and **[choice]** options of the DNF controller (THEORY.md §3–§6).
+
+    Attributes:
+        lam: Λ = diag(λ_l) > 0 of the metric C = [Λ, I] (§3, eq. (5)).
+        r0: r_0 = diag, 0 < r_0,l < 1: assigned dynamics S_0(k+1) = r_0 S_0(k) (§4, eq. (15)).
+        r: r of the tracking metric's dynamics (§3, eq. (7)) **[choice]**: ``"exp"`` (r =
+            diag(exp(−δ λ_l)), default: best tracking in the paper's experiments), ``"r0"``
+            (r = r_0: then h̄ = h and the DNF state acts only through S_e) or values in (0, 1).
+        eta: η = diag(η_l) > 0, learning rate (§6, eq. (25)).
+        sigma: σ ≥ 0, leakage toward W_0 (§6).
+        alpha_M: α_M, bound of ‖M⁻¹‖ (§5, eq. (24)): a number > 0 or ``"estimate"`` for
+            ``model.alpha_M_estimate`` = max over the box of δ / λ_min(D).
+        weight_bound: p of eq. (24) (bound of |w̃_ij|): the start value (adaptive) or the value
+            (constant). ``None`` → ``weight_bound_min``.
+        weight_bound_min, weight_bound_max: p ∈ [p_min, p_max].
+        vsc_gain: h, G = h·I of eq. (23) **[choice]**: start/constant value; ``None`` → h_min.
+        vsc_gain_min, vsc_gain_max: h ∈ [h_min, h_max].
+        alpha0: α_0 ∈ (0, 1) of the p/h adaptation.
+        vsc_adaptation: ``"adaptive"`` (our rule, THEORY §5: outside the sector p, h grow by
+            1/α_0, inside they shrink by α_0, clipped to their ranges) or ``"constant"``.
+        sector_denominator: A_l's denominator **[choice]**: ``"printed"`` 2 r_l g_l or
+            ``"derived"`` 2 r_l (g_l − p) (then h must stay above p: see validation).
+        learning_law: ``"normalized"`` (default; ΔŴ = η r S_e Yᵀ / (1 + ‖Y‖²) + σ (W_0 − Ŵ),
+            THEORY §6), ``"printed"`` (eq. (25a) without the normalization: diverges within
+            0.2 s in the paper's experiment 1 on the shipped arm) or ``"off"`` (Ŵ frozen).
+        learning_regressor: ``"previous"`` (S_e(k) with Y(k−1), THEORY §6 **[choice]**) or
+            ``"current"`` (S_e(k) with Y(k), as printed).
+        anti_windup: freeze learning for the step after a saturated torque (notify_saturation).
+        use_un: include the NF-VSC term u_n (eq. (23)); ``False`` switches it off.
+        a: a(k) ≡ a of q(k+1) = q(k) + a δ q̇(k) (§1 **[choice]**, 1 by default).
+        theta_source: firing strengths θ(z) from the measured x (``"measured"``, §4
+            **[choice]**) or from the DNF state x̂ (``"dnf"``).
+        weight_init: Ŵ(0) = W_0 (``"w0"``) or W_0 + ``weight_init_scale``·N(0, 1) seeded by
+            ``seed`` (``"random"``).
+        weight_init_scale: standard deviation of the random initial ΔŴ.
+        seed: seed of the random initial ΔŴ.
+        delta: δ in seconds, must equal the model's δ; ``None`` → take the model's.
+    """
+
+    lam: PerJoint = 10.0  # Λ
+    r0: PerJoint = 0.5  # r_0
+    r: str | PerJoint = "exp"  # r
+    eta: PerJoint = 15.0  # η
+    sigma: float = 2.5e-6  # σ
+    alpha_M: str | float = "estimate"  # α_M
+    weight_bound: float | None = None  # p
+    weight_bound_min: float = 0.02  # p_min
+    weight_bound_max: float = 2.5  # p_max
+    vsc_gain: float | None = None  # h (G = h I)
+    vsc_gain_min: float = 2.5  # h_min
+    vsc_gain_max: float = 16.5  # h_max
+    alpha0: float = 0.999  # α_0
+    vsc_adaptation: str = "adaptive"
+    sector_denominator: str = "printed"
+    learning_law: str = "normalized"
+    learning_regressor: str = "previous"
+    anti_windup: bool = True
+    use_un: bool = True
+    a: PerJoint = 1.0  # a(k)
+    theta_source: str = "measured"
+    weight_init: str = "w0"
+    weight_init_scale: float = 1e-3
+    seed: int = 0
+    delta: float | None = None  # δ
+
+    # ------------------------------------------------------------------ constructors
+    @classmethod
+    def paper(cls, **overrides: Any) -> DNFGains:
+        """The paper's gains (Section IV, eqs. (32)–(33); THEORY.md §8) for the two-link arm.
+
+        Λ = diag(23, 25), α_M = 0.01, η = diag(15, 40), σ = 2.5e−6, r_0 = diag(0.091, 0.091),
+        α_0 = 0.999, p ∈ [0.02, 2.5], h ∈ [2.5, 16.5], δ = 0.02 s, and r = r_0 (the paper does
+        not give r; with its α_M = 0.01 the choice r = exp(−δΛ) makes the sector so thin that
+        u_n chatters on the shipped arm). The other choices keep the class defaults
+        (normalized learning); ``overrides`` replace any field.
+        """
+        values: dict[str, Any] = {
+            "r": "r0",
+            "lam": (23.0, 25.0),
+            "r0": (0.091, 0.091),
+            "eta": (15.0, 40.0),
+            "sigma": 2.5e-6,
+            "alpha_M": 0.01,
+            "weight_bound_min": 0.02,
+            "weight_bound_max": 2.5,
+            "vsc_gain_min": 2.5,
+            "vsc_gain_max": 16.5,
+            "alpha0": 0.999,
+            "delta": 0.02,
+        }
+        values.update(overrides)
+        return cls(**values)
+
+    @classmethod
+    def tuned(cls, **overrides: Any) -> DNFGains:
+        """Gains tuned on the shipped two-link arm (THEORY.md §8).
+
+        The paper's Λ, η, σ, r_0 and p/h ranges with α_M estimated from the model (the
+        paper's 0.01 is below the shipped arm's max ‖M⁻¹‖ = 0.052), r = diag(exp(−δ λ_l)) and
+        the normalized learning law: on the paper's experiments this cuts the last-10-s RMS
+        error about 2.5-fold against r = r_0 (benchmarks in the DNF report).
+        """
+        values: dict[str, Any] = {"alpha_M": "estimate", "r": "exp", "learning_law": "normalized"}
+        values.update(overrides)
+        return cls.paper(**values)
+
+    def replace(self, **changes: Any) -> DNFGains:
+        """A copy with some fields changed (``dataclasses.replace``)."""
+        return dataclasses.replace(self, **changes)
+
+    # ------------------------------------------------------------------ validation
+    def __post_init__(self) -> None:
+        lam = _as_vector("lam", self.lam)
+        if np.any(lam <= 0):
+            raise ConfigError(f"DNFGains.lam (Λ) must be > 0, got {_fmt(lam)}")
+        r0 = _as_vector("r0", self.r0)
+        if np.any((r0 <= 0) | (r0 >= 1)):
+            raise ConfigError(f"DNFGains.r0 (r_0) must lie in (0, 1), got {_fmt(r0)}")
+        if isinstance(self.r, str):
+            _choice("r", self.r, R_CHOICES)
+        else:
+            r = _as_vector("r", self.r)
+            if np.any((r <= 0) | (r >= 1)):
+                raise ConfigError(f"DNFGains.r (r) must lie in (0, 1), got {_fmt(r)}")
+        eta = _as_vector("eta", self.eta)
+        if np.any(eta <= 0):
+            raise ConfigError(f"DNFGains.eta (η) must be > 0, got {_fmt(eta)}")
+        if not (math.isfinite(self.sigma) and self.sigma >= 0):
+            raise ConfigError(f"DNFGains.sigma (σ) must be ≥ 0, got {self.sigma!r}")
+        if self.sigma >= 1:
+            raise ConfigError(
+                f"DNFGains.sigma (σ) must be < 1 (a leak per step), got {self.sigma!r}"
+            )
+        if isinstance(self.alpha_M, str):
+            _choice("alpha_M", self.alpha_M, ("estimate",))
+        elif not (math.isfinite(self.alpha_M) and self.alpha_M > 0):
+            raise ConfigError(
+                f"DNFGains.alpha_M (α_M) must be > 0 or 'estimate', got {self.alpha_M!r}"
+            )
+        self._check_vsc()
+        _choice("vsc_adaptation", self.vsc_adaptation, VSC_ADAPTATIONS)
+        _choice("sector_denominator", self.sector_denominator, SECTOR_DENOMINATORS)
+        _choice("learning_law", self.learning_law, LEARNING_LAWS)
+        _choice("learning_regressor", self.learning_regressor, LEARNING_REGRESSORS)
+        _choice("theta_source", self.theta_source, THETA_SOURCES)
+        _choice("weight_init", self.weight_init, WEIGHT_INITS)
+        a = _as_vector("a", self.a)
+        if np.any(a <= 0):
+            raise ConfigError(f"DNFGains.a (a(k)) must be > 0, got {_fmt(a)}")
+        if not (math.isfinite(self.weight_init_scale) and self.weight_init_scale >= 0):
+            raise ConfigError(
+                f"DNFGains.weight_init_scale must be ≥ 0, got {self.weight_init_scale!r}"
+            )
+        if self.delta is not None and not (math.isfinite(self.delta) and self.delta > 0):
+            raise ConfigError(f"DNFGains.delta (δ) must be > 0, got {self.delta!r}")
+
+    def _check_vsc(self) -> None:
+        p_min, p_max = self.weight_bound_min, self.weight_bound_max
+        h_min, h_max = self.vsc_gain_min, self.vsc_gain_max
+        for name, value in (
+            ("weight_bound_min", p_min),
+            ("weight_bound_max", p_max),
+            ("vsc_gain_min", h_min),
+            ("vsc_gain_max", h_max),
+        ):
+            if not (math.isfinite(value) and value > 0):
+                raise ConfigError(f"DNFGains.{name} must be > 0, got {value!r}")
+        if p_min > p_max:
+            raise ConfigError(
+                f"DNFGains.weight_bound_min (p_min={p_min!r}) exceeds weight_bound_max ({p_max!r})"
+            )
+        if h_min > h_max:
+            raise ConfigError(
+                f"DNFGains.vsc_gain_min (h_min={h_min!r}) exceeds vsc_gain_max ({h_max!r})"
+            )
+        p0, h0 = self.p_start, self.h_start
+        if not p_min <= p0 <= p_max:
+            raise ConfigError(
+                f"DNFGains.weight_bound (p={p0!r}) must lie in [{p_min!r}, {p_max!r}]"
+            )
+        if not h_min <= h0 <= h_max:
+            raise ConfigError(f"DNFGains.vsc_gain (h={h0!r}) must lie in [{h_min!r}, {h_max!r}]")
+        if not 0 < self.alpha0 < 1:
+            raise ConfigError(f"DNFGains.alpha0 (α_0) must lie in (0, 1), got {self.alpha0!r}")
+        if self.sector_denominator == "derived":
+            # h/p changes only where one of them is clipped, so its minimum over any run of
+            # the adaptation is min(h0/p0, h_max/p_max, h_min/p_min) (constant: h0/p0).
+            ratios = [h0 / p0]
+            if self.vsc_adaptation == "adaptive":
+                ratios += [h_max / p_max, h_min / p_min]
+            if min(ratios) <= 1:
+                raise ConfigError(
+                    "DNFGains.sector_denominator='derived' needs g_l = h > p at every step "
+                    f"(A_l ∝ 1/(g_l − p)); with p0={p0!r}, h0={h0!r}, p ∈ [{p_min!r}, {p_max!r}], "
+                    f"h ∈ [{h_min!r}, {h_max!r}] the ratio h/p can reach {min(ratios):.4g} ≤ 1"
+                )
+
+    @property
+    def p_start(self) -> float:
+        """p at k = 0 (``weight_bound`` or p_min)."""
+        return float(self.weight_bound_min if self.weight_bound is None else self.weight_bound)
+
+    @property
+    def h_start(self) -> float:
+        """h at k = 0 (``vsc_gain`` or h_min)."""
+        return float(self.vsc_gain_min if self.vsc_gain is None else self.vsc_gain)
+
+    def resolve(self, n: int, delta: float, alpha_M_estimate: float | None = None) -> ResolvedGains:
+        """Per-joint arrays for a model with n joints and period δ (checks what needs n, δ).
+
+        Args:
+            n: number of joints.
+            delta: the model's δ (ModelMismatchError when ``self.delta`` differs).
+            alpha_M_estimate: the model's α_M estimate (needed when ``alpha_M='estimate'``).
+
+        Raises:
+            ShapeError: a per-joint gain with neither 1 nor n entries.
+            ModelMismatchError: δ differs from the model's.
+            ConfigError: a δ λ_l outside (0, 2), or a missing α_M estimate.
+        """
+        if self.delta is not None and not math.isclose(self.delta, delta, rel_tol=1e-9):
+            raise ModelMismatchError(
+                f"DNFGains.delta (δ={self.delta!r} s) differs from the model's δ={delta!r} s; "
+                "extract the model at the controller's δ or set delta=None"
+            )
+        lam = _as_vector("lam", self.lam, n)
+        r0 = _as_vector("r0", self.r0, n)
+        eta = _as_vector("eta", self.eta, n)
+        a = _as_vector("a", self.a, n)
+        adl = a * delta * lam
+        if np.any((adl <= 0) | (adl >= 2)):
+            bad = int(np.argmax((adl <= 0) | (adl >= 2)))
+            raise ConfigError(
+                f"DNFGains.lam (Λ): a δ λ_l must lie in (0, 2) for the DNF state to converge; "
+                f"joint {bad}: a={a[bad]:.6g}, δ={delta:.6g}, λ={lam[bad]:.6g} → a δ λ="
+                f"{adl[bad]:.6g}"
+            )
+        if isinstance(self.r, str):
+            r = r0.copy() if self.r == "r0" else np.exp(-delta * lam)
+        else:
+            r = _as_vector("r", self.r, n)
+        if isinstance(self.alpha_M, str):
+            if alpha_M_estimate is None or not (
+                math.isfinite(alpha_M_estimate) and alpha_M_estimate > 0
+            ):
+                raise ConfigError(
+                    "DNFGains.alpha_M='estimate' needs the model's alpha_M_estimate (> 0), got "
+                    f"{alpha_M_estimate!r}"
+                )
+            alpha_M = float(alpha_M_estimate)
+        else:
+            alpha_M = float(self.alpha_M)
+        return ResolvedGains(lam=lam, r0=r0, r=r, eta=eta, a=a, alpha_M=alpha_M, delta=delta)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-serialisable dict of every field (sequences as lists)."""
+        return {f.name: _jsonable(getattr(self, f.name)) for f in dataclasses.fields(self)}

@@ -384,7 +384,7 @@ class Robot:
 
     def aba(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """:meth:`forward_dynamics` without input checks, for hot loops (float64 (n,) only)."""
-        return pin.aba(self.model, self.data, q, v, tau).copy()
+        return pin.aba(self.model, self.data, q, v, tau)  # a fresh array (owns its data)
 
     def inverse_dynamics(self, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:
         """τ = D q̈ + C q̇ + g (n,), Pinocchio's recursive Newton–Euler algorithm."""

@@ -1,0 +1,141 @@
+"""``nfdi reproduce`` — the paper's experiments 1 and 2 on the shipped two-link arm.
+
+Runs the DNF controller (THEORY.md §3–§6) on experiment 1 (disturbance on t ∈ [20, 25] s) and
+experiment 2 (the same disturbance and the payload m2 6.25 → 10.25 kg, in the plant from
+t = 0, plus the variant that switches at t = 30 s), unsaturated as in the paper, then the
+saturated variants (torque clipped at the URDF's 1000 N·m). Writes into ``--out``:
+
+- ``<run>.npz`` — each Result (``nfdi snapshot <run>.npz`` replays it in a browser);
+- ``metrics.json`` — :func:`nfdi.sim.metrics.compute_metrics` of every run;
+- ``fig1_exp1_first40``, ``fig2_exp1_last10``, ``fig3_exp2_first40``, ``fig4_exp2_last10``
+  (PNG and PDF) — the layout of the paper's Figs. 1–4;
+- ``summary.md`` — the table this command prints.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+__all__ = ["register", "run", "runs_for"]
+
+#: (run name, experiment, variant, saturate)
+RUNS: tuple[tuple[str, int, str, bool], ...] = (
+    ("exp1", 1, "payload_from_start", False),
+    ("exp2", 2, "payload_from_start", False),
+    ("exp2_switch30", 2, "payload_switch", False),
+    ("exp1_saturated", 1, "payload_from_start", True),
+    ("exp2_saturated", 2, "payload_from_start", True),
+)
+
+FIGURES = (("fig1_exp1_first40", "exp1", "first40", "Experiment 1, first 40 s"),
+           ("fig2_exp1_last10", "exp1", "last10", "Experiment 1, last 10 s"),
+           ("fig3_exp2_first40", "exp2", "first40", "Experiment 2, first 40 s"),
+           ("fig4_exp2_last10", "exp2", "last10", "Experiment 2, last 10 s"))
+
+
+def runs_for(experiment: str) -> tuple[tuple[str, int, str, bool], ...]:
+    """The runs of ``--experiment 1|2|all``."""
+    if experiment == "all":
+        return RUNS
+    return tuple(r for r in RUNS if r[1] == int(experiment))
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``reproduce`` sub-command."""
+    from nfdi.cli.snapshot import add_html_arguments
+
+    p = sub.add_parser(
+        "reproduce", help="reproduce the paper's experiments on the shipped two-link arm",
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--experiment", choices=("1", "2", "all"), default="all",
+                   help="which experiment (default: all)")
+    p.add_argument("--seed", type=int, default=0,
+                   help="seed of the 0–50 %% perturbed rule priors (default 0)")
+    p.add_argument("--premises", choices=("paper", "auto"), default="paper",
+                   help="the paper's premises z1..z5 (default) or the automatic extraction")
+    p.add_argument("--gains", choices=("tuned", "paper", "generic"), default="tuned",
+                   help="DNFGains.tuned() (default: the paper's gains with α_M estimated and "
+                   "r = exp(−δΛ)), DNFGains.paper() (as printed, r = r_0), or DNFGains() "
+                   "(nfdi's generic-arm defaults)")
+    p.add_argument("--out", default="nfdi-results",
+                   help="output directory (default: ./nfdi-results)")
+    p.add_argument("--no-figures", action="store_true", help="skip the figures")
+    add_html_arguments(p)
+    p.set_defaults(func=run)
+
+
+def _row(name: str, metrics: dict[str, Any]) -> str:
+    if metrics.get("status") != "completed":
+        t_end = metrics.get("t_end", float("nan"))
+        return f"| {name} | {metrics.get('status')} at t = {t_end:.2f} s | | | | | |"
+    w = metrics["windows"]
+    last, first = w["last_10s"]["rms"], w["first_40s"]["rms"]
+    floor = metrics.get("dnf_state", {}).get("last_10s", {}).get("rms")
+    converged = all(a < 0.5 * b for a, b in zip(last, first, strict=True))
+    rec = metrics.get("disturbances", [{}])
+    rec_s = ", ".join("—" if v is None else f"{v:.2f}" for v in rec[0].get("recovery_time", []))
+    fmt = ", ".join
+    return (f"| {name} | {fmt(f'{v:.2e}' for v in last)} | {fmt(f'{v:.2e}' for v in first)} | "
+            f"{'yes' if converged else 'NO'} | {rec_s} | "
+            f"{fmt(f'{v:.2e}' for v in floor) if floor else '—'} | "
+            f"{fmt(f'{v:.0f}' for v in metrics['torque']['peak'])} |")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the experiments, write results, metrics, figures; print the summary table."""
+    from nfdi.control.gains import DNFGains
+    from nfdi.errors import DivergenceError
+    from nfdi.sim.experiments import run_paper_experiment
+
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    gains = {"tuned": DNFGains.tuned, "paper": DNFGains.paper, "generic": DNFGains}[args.gains]()
+    all_metrics: dict[str, Any] = {}
+    results: dict[str, Any] = {}
+    for name, experiment, variant, saturate in runs_for(args.experiment):
+        print(f"[nfdi reproduce] {name}: experiment {experiment}, {variant}, "
+              f"{'saturated' if saturate else 'unsaturated'}", file=sys.stderr, flush=True)
+        try:
+            result, metrics = run_paper_experiment(
+                experiment, seed=args.seed, premises=args.premises, variant=variant,
+                gains=gains, saturate=saturate)
+        except DivergenceError as exc:
+            result = exc.partial_result
+            metrics = {"status": "diverged", "message": str(exc),
+                       "t_end": float(result.t[-1]) if result is not None else 0.0}
+        if result is not None:
+            result.save(out / f"{name}.npz")
+            results[name] = result
+        all_metrics[name] = metrics
+        (out / "metrics.json").write_text(json.dumps(all_metrics, indent=1, default=float))
+    table = ["| run | last-10-s RMS [rad] (joint 1, 2) | first-40-s RMS [rad] | last10 < ½ first40"
+             " | recovery after disturbance [s] | DNF-state floor, last 10 s [rad]"
+             " | peak abs(u) [N·m] |",
+             "|---|---|---|---|---|---|---|"]
+    table += [_row(name, m) for name, m in all_metrics.items()]
+    header = (f"nfdi reproduce: seed {args.seed}, premises {args.premises}, gains {args.gains}\n")
+    text = header + "\n".join(table) + "\n"
+    (out / "summary.md").write_text(text)
+    print(text)
+    if not args.no_figures:
+        from nfdi.viz.plots import paper_figure, save_figure
+
+        for stem, run_name, window, title in FIGURES:
+            if run_name in results:
+                fig = paper_figure({"DNF": results[run_name]}, window, title=title)
+                save_figure(fig, out / stem)
+                import matplotlib.pyplot as plt
+
+                plt.close(fig)
+        print(f"figures and results written to {out}/", file=sys.stderr)
+    if getattr(args, "html", None) and results:
+        from nfdi.cli.snapshot import write_html
+
+        write_html(next(iter(results.values())), args)
+    failed = [n for n, m in all_metrics.items() if m.get("status") != "completed"
+              and not n.endswith("_saturated")]
+    return 1 if failed else 0

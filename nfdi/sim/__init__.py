@@ -1,0 +1,25 @@
+"""Closed-loop simulation of a controller on a plant Robot (DESIGN.md, nfdi.sim).
+
+``simulate(plant, controller, scenario)`` integrates the plant with RK4 at a fine step, samples
+the controller every δ with zero-order hold, saturates, adds disturbances and payload changes,
+and returns a :class:`Result`; :mod:`nfdi.sim.metrics` turns it into numbers.
+"""
+
+from nfdi.sim.reference import CallableReference, PaperReference, Reference, SinusoidReference
+from nfdi.sim.result import Result
+from nfdi.sim.scenario import Disturbance, PayloadChange, Scenario, paper_experiment
+from nfdi.sim.simulate import SimulationInterrupted, simulate
+
+__all__ = [
+    "CallableReference",
+    "Disturbance",
+    "PaperReference",
+    "PayloadChange",
+    "Reference",
+    "Result",
+    "Scenario",
+    "SimulationInterrupted",
+    "SinusoidReference",
+    "paper_experiment",
+    "simulate",
+]

@@ -1,0 +1,84 @@
+"""The paper's experiments 1 and 2 with the DNF controller, end to end (THEORY.md §8).
+
+    from nfdi.sim.experiments import run_paper_experiment
+    result, metrics = run_paper_experiment(1, seed=0)
+
+Plant: ``Robot.two_link()`` (with experiment 2's payload through the scenario). Controller:
+``DNFController(model, model.rule_priors(0.5, seed), gains)`` on
+``extract_sector_model(Robot.two_link(), delta=0.02, premises=premises)`` — the nominal arm
+(m2 = 6.25 kg) whatever the plant carries.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from nfdi.errors import ConfigError
+from nfdi.sim.metrics import compute_metrics, one_step_prediction_error
+from nfdi.sim.result import Result
+from nfdi.sim.scenario import paper_experiment
+from nfdi.sim.simulate import simulate
+
+__all__ = ["PAYLOAD_SWITCH_TIME", "VARIANTS", "run_paper_experiment"]
+
+#: Experiment 2's switching variant changes the payload at this time (s).
+PAYLOAD_SWITCH_TIME = 30.0
+#: ``variant`` values: payload in the plant from t = 0, or switched at 30 s (experiment 2).
+VARIANTS = ("payload_from_start", "payload_switch")
+
+
+def run_paper_experiment(
+    experiment: int,
+    *,
+    seed: int = 0,
+    premises: str = "paper",
+    variant: str = "payload_from_start",
+    gains: Any = None,
+    saturate: bool = False,
+    progress: bool | None = None,
+) -> tuple[Result, dict[str, Any]]:
+    """Run experiment 1 or 2 with the DNF controller and compute its metrics.
+
+    Args:
+        experiment: 1 or 2.
+        seed: seed of the 0–50 % rule priors (and recorded in the Result).
+        premises: ``"paper"`` (the five premises (30)) or ``"auto"`` (extracted).
+        variant: experiment 2's payload timing, one of :data:`VARIANTS`; experiment 1 accepts
+            only the default.
+        gains: a :class:`~nfdi.control.gains.DNFGains`; ``None`` → ``DNFGains.tuned()`` (the
+            paper's gains with α_M estimated and r = exp(−δΛ); ``DNFGains.paper()`` gives the
+            paper's gains as printed, ``DNFGains()`` nfdi's generic-arm defaults).
+        saturate: clip at the URDF effort limits (the paper's scenarios run unsaturated).
+        progress: tqdm bar (``None``: when stderr is a terminal).
+
+    Returns:
+        (result, metrics): metrics is :func:`~nfdi.sim.metrics.compute_metrics` plus
+        ``"prediction_error"`` (:func:`~nfdi.sim.metrics.one_step_prediction_error` against
+        the controller's nominal robot).
+
+    Raises:
+        ConfigError: an unknown experiment or variant.
+        DivergenceError: the closed loop diverged (with the partial Result).
+    """
+    from nfdi.control.dnf import DNFController
+    from nfdi.fuzzy import extract_sector_model
+    from nfdi.robot import Robot
+
+    if variant not in VARIANTS:
+        raise ConfigError(f"variant must be one of {', '.join(VARIANTS)}; got {variant!r}")
+    if experiment == 1 and variant != VARIANTS[0]:
+        raise ConfigError(f"variant {variant!r} applies to experiment 2 only")
+    switch = PAYLOAD_SWITCH_TIME if variant == "payload_switch" else 0.0
+    scenario = paper_experiment(experiment, payload_switch_time=switch, saturate=saturate)
+    scenario = scenario.replace(seed=seed)
+    model = extract_sector_model(Robot.two_link(), delta=scenario.delta, premises=premises)
+    priors = model.rule_priors(0.5, seed)
+    if gains is None:
+        from nfdi.control.gains import DNFGains
+
+        gains = DNFGains.tuned()
+    controller = DNFController(model, priors, gains)
+    result = simulate(Robot.two_link(), controller, scenario, progress=progress)
+    metrics = compute_metrics(result, scenario)
+    metrics["prediction_error"] = one_step_prediction_error(result, model.robot)
+    return result, metrics

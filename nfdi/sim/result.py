@@ -1,0 +1,214 @@
+"""The record of one closed-loop run: arrays + metadata, saved as one ``.npz`` file.
+
+Layout (K controller steps, t_k = k δ):
+
+=============  ===========  ===================================================================
+field          shape        meaning
+=============  ===========  ===================================================================
+t              (K+1,)       controller instants
+q, qd          (K+1, n)     plant state q(k), q̇(k) (true, not the noisy measurement)
+q_d, qd_d      (K+1, n)     reference q_d(k), q̇_d(k)
+u              (K, n)       torque applied by the actuators: commanded, after saturation,
+                            before disturbance (held over [t_k, t_k+1))
+tau_dist       (K, n)       external disturbance torque, mean over the period
+saturated      (K,)         whether saturation clipped u(k)
+step_time      (K,)         seconds spent in ``controller.step`` (time.perf_counter)
+diagnostics    {key: (K, …)}  ``controller.diagnostics()`` after each step, stacked
+meta           dict         JSON metadata (robots' sources, controller config, scenario, …)
+=============  ===========  ===================================================================
+
+A diverged or interrupted run is a shorter Result (``meta["status"]`` says which).
+File format: a NumPy ``.npz`` archive holding the arrays and a JSON header (entry
+``__header__``: ``format``, ``schema_version``, ``meta``, diagnostic keys); no pickles.
+"""
+
+from __future__ import annotations
+
+import json
+import zipfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from nfdi.errors import SerializationError, ShapeError
+
+__all__ = ["RESULT_FORMAT", "RESULT_SCHEMA_VERSION", "Result", "jsonable"]
+
+RESULT_FORMAT = "nfdi.sim.Result"
+RESULT_SCHEMA_VERSION = 1
+_ARRAYS = ("t", "q", "qd", "q_d", "qd_d", "u", "tau_dist", "saturated", "step_time")
+_DIAG_PREFIX = "diagnostics."
+
+
+@dataclass(eq=False)
+class Result:
+    """Arrays and metadata of one simulation (see the module docstring for shapes).
+
+    Arrays are read-only. Two Results compare equal when every array and the metadata are.
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    q_d: np.ndarray
+    qd_d: np.ndarray
+    u: np.ndarray
+    tau_dist: np.ndarray
+    saturated: np.ndarray
+    step_time: np.ndarray
+    diagnostics: dict[str, np.ndarray] = field(default_factory=dict)
+    meta: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        for name in _ARRAYS:
+            arr = np.array(getattr(self, name), dtype=bool if name == "saturated" else float)
+            arr.flags.writeable = False
+            object.__setattr__(self, name, arr)
+        n_t = self.t.shape[0] if self.t.ndim == 1 else -1
+        n = self.q.shape[1] if self.q.ndim == 2 else -1
+        expected = {
+            "t": (n_t,), "q": (n_t, n), "qd": (n_t, n), "q_d": (n_t, n), "qd_d": (n_t, n),
+            "u": (n_t - 1, n), "tau_dist": (n_t - 1, n), "saturated": (n_t - 1,),
+            "step_time": (n_t - 1,),
+        }
+        if n_t < 1 or n < 1:
+            raise ShapeError(f"Result needs t (K+1,) and q (K+1, n); got {self.t.shape}, "
+                             f"{self.q.shape}")
+        for name, shape in expected.items():
+            if getattr(self, name).shape != shape:
+                raise ShapeError(
+                    f"Result.{name} has shape {getattr(self, name).shape}; expected {shape}"
+                )
+        diags = {}
+        for key, value in self.diagnostics.items():
+            arr = np.array(value)
+            if arr.ndim < 1 or arr.shape[0] != n_t - 1:
+                raise ShapeError(
+                    f"Result.diagnostics[{key!r}] has shape {arr.shape}; expected ({n_t - 1}, …)"
+                )
+            arr.flags.writeable = False
+            diags[str(key)] = arr
+        self.diagnostics = diags
+        self.meta = jsonable(self.meta, "Result.meta")
+
+    @property
+    def n(self) -> int:
+        """Number of joints."""
+        return self.q.shape[1]
+
+    @property
+    def n_steps(self) -> int:
+        """K, the number of controller steps recorded."""
+        return self.u.shape[0]
+
+    @property
+    def error(self) -> np.ndarray:
+        """Position tracking error e = q − q_d, (K+1, n)."""
+        return self.q - self.q_d
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Result):
+            return NotImplemented
+        return (
+            all(np.array_equal(getattr(self, a), getattr(other, a)) for a in _ARRAYS)
+            and self.diagnostics.keys() == other.diagnostics.keys()
+            and all(np.array_equal(v, other.diagnostics[k]) for k, v in self.diagnostics.items())
+            and self.meta == other.meta
+        )
+
+    __hash__ = None  # type: ignore[assignment]
+
+    def save(self, path: str | Path) -> Path:
+        """Write the Result to ``path`` (an ``.npz`` archive, written as named).
+
+        Returns:
+            The path written.
+        """
+        path = Path(path)
+        header = {
+            "format": RESULT_FORMAT,
+            "schema_version": RESULT_SCHEMA_VERSION,
+            "diagnostic_keys": list(self.diagnostics),
+            "meta": self.meta,
+        }
+        arrays = {name: getattr(self, name) for name in _ARRAYS}
+        arrays.update({_DIAG_PREFIX + k: v for k, v in self.diagnostics.items()})
+        arrays["__header__"] = np.array(json.dumps(header))
+        try:
+            with open(path, "wb") as fh:
+                np.savez_compressed(fh, **arrays)
+        except OSError as exc:
+            raise SerializationError(f"cannot write Result to {path}: {exc}") from exc
+        return path
+
+    @classmethod
+    def load(cls, path: str | Path) -> Result:
+        """Read a Result written by :meth:`save`.
+
+        Raises:
+            SerializationError: the file is missing, not an ``.npz`` archive, not a Result, of
+                a newer schema, or incomplete — the message names the file.
+        """
+        path = Path(path)
+        try:
+            archive = np.load(path, allow_pickle=False)
+        except (OSError, ValueError, zipfile.BadZipFile) as exc:
+            raise SerializationError(f"{path} is not a readable nfdi Result (.npz): {exc}") from exc
+        if not isinstance(archive, np.lib.npyio.NpzFile):
+            raise SerializationError(f"{path} is a single .npy array, not an nfdi Result")
+        with archive:
+            if "__header__" not in archive.files:
+                raise SerializationError(f"{path} is an .npz archive but not an nfdi Result "
+                                         "(no __header__ entry)")
+            try:
+                header = json.loads(str(archive["__header__"]))
+            except (ValueError, TypeError) as exc:
+                raise SerializationError(f"{path}: the Result header is not JSON: {exc}") from exc
+            kind = header.get("format") if isinstance(header, dict) else header
+            if kind != RESULT_FORMAT:
+                raise SerializationError(f"{path} is not an nfdi Result (format {kind!r})")
+            version = header.get("schema_version")
+            if not isinstance(version, int) or version > RESULT_SCHEMA_VERSION:
+                raise SerializationError(
+                    f"{path} has Result schema version {version!r}; this nfdi reads up to "
+                    f"{RESULT_SCHEMA_VERSION}"
+                )
+            missing = [a for a in _ARRAYS if a not in archive.files]
+            keys = header.get("diagnostic_keys", [])
+            missing += [_DIAG_PREFIX + k for k in keys if _DIAG_PREFIX + k not in archive.files]
+            if missing:
+                raise SerializationError(f"{path} is an incomplete Result: missing {missing}")
+            try:
+                return cls(
+                    **{a: archive[a] for a in _ARRAYS},
+                    diagnostics={k: archive[_DIAG_PREFIX + k] for k in keys},
+                    meta=header.get("meta", {}),
+                )
+            except (ShapeError, ValueError) as exc:  # ValueError: pickled (object) arrays
+                raise SerializationError(f"{path} holds an inconsistent Result: {exc}") from exc
+
+
+def jsonable(value: Any, where: str = "value") -> Any:
+    """A JSON-serialisable copy of ``value`` (numpy scalars/arrays → lists, tuples → lists).
+
+    Raises:
+        SerializationError: naming ``where`` when something cannot be converted.
+    """
+
+    def default(obj: Any) -> Any:
+        if isinstance(obj, np.ndarray):
+            return obj.tolist()
+        if isinstance(obj, np.generic):
+            return obj.item()
+        if isinstance(obj, Path):
+            return str(obj)
+        if isinstance(obj, (set, frozenset)):
+            return sorted(obj)
+        raise TypeError(f"{type(obj).__name__} is not JSON-serialisable")
+
+    try:
+        return json.loads(json.dumps(value, default=default, allow_nan=True))
+    except (TypeError, ValueError) as exc:
+        raise SerializationError(f"{where} is not JSON-serialisable: {exc}") from exc

@@ -1,0 +1,356 @@
+"""Experiment definitions: initial state, reference, disturbances, payload changes (THEORY §8).
+
+A :class:`Scenario` is a frozen, validated description of one closed-loop run; it holds no
+robot and no controller, so one scenario runs against any plant of the right size. Every bad
+value raises :class:`~nfdi.errors.ConfigError` (:class:`~nfdi.errors.ShapeError` for sizes)
+naming the field.
+
+Timing: the controller runs at t_k = k δ, k = 0..K with K = duration / δ; the plant is
+integrated with RK4 at ``plant_step`` h, δ / h plant steps per period. Disturbance windows
+[start, end) and payload switch times act on the plant steps whose start time is inside them
+(times are rounded to the plant grid with a 1e-9 tolerance).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from nfdi.errors import ConfigError, ShapeError
+from nfdi.sim.reference import PaperReference, Reference, reference_from_dict
+
+__all__ = [
+    "PAPER_DISTURBANCE",
+    "PAPER_PAYLOAD_MASS",
+    "PAPER_X0",
+    "Disturbance",
+    "PayloadChange",
+    "Scenario",
+    "paper_experiment",
+]
+
+_GRID_TOL = 1e-9
+
+
+@dataclass(frozen=True)
+class Disturbance:
+    """External joint torque τ_dist added to the plant input on t ∈ [start, end).
+
+    It acts after saturation (it is not the actuators' torque).
+
+    Attributes:
+        start: window start in s (≥ 0).
+        end: window end in s (> start, ≤ the scenario's duration).
+        torque: τ_dist in N·m (or N), one value per joint.
+    """
+
+    start: float
+    end: float
+    torque: tuple[float, ...]
+
+    def __post_init__(self) -> None:
+        torque = tuple(float(v) for v in np.asarray(self.torque, dtype=float).reshape(-1))
+        object.__setattr__(self, "torque", torque)
+        object.__setattr__(self, "start", float(self.start))
+        object.__setattr__(self, "end", float(self.end))
+        if not (math.isfinite(self.start) and math.isfinite(self.end)):
+            raise ConfigError(f"disturbance window [{self.start}, {self.end}) must be finite")
+        if self.start < 0 or self.end <= self.start:
+            raise ConfigError(
+                f"disturbance window [{self.start}, {self.end}) needs 0 <= start < end"
+            )
+        if not torque or not all(math.isfinite(v) for v in torque):
+            raise ConfigError(f"disturbance torque must be finite and non-empty, got {torque}")
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON description."""
+        return {"start": self.start, "end": self.end, "torque": list(self.torque)}
+
+
+@dataclass(frozen=True)
+class PayloadChange:
+    """Switch the plant to ``plant.with_payload(link, ...)`` at ``time`` (cumulative).
+
+    The arguments are those of ``Robot.with_payload``: ``mass`` sets the link's mass (same COM,
+    inertia scaled by mass); ``point_mass`` adds a point/sphere mass at ``offset`` in the link
+    frame. Only the plant changes; the controller keeps its nominal model.
+    """
+
+    time: float
+    link: str
+    mass: float | None = None
+    point_mass: float = 0.0
+    offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    radius: float = 0.0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "time", float(self.time))
+        offset = tuple(float(v) for v in np.asarray(self.offset, dtype=float).reshape(-1))
+        object.__setattr__(self, "offset", offset)
+        if not math.isfinite(self.time) or self.time < 0:
+            raise ConfigError(f"payload change time must be finite and >= 0, got {self.time}")
+        if not isinstance(self.link, str) or not self.link:
+            raise ConfigError(f"payload change link must be a link name, got {self.link!r}")
+        if self.mass is not None and not (math.isfinite(self.mass) and self.mass > 0):
+            raise ConfigError(f"payload change mass must be > 0, got {self.mass}")
+        if not (math.isfinite(self.point_mass) and self.point_mass >= 0):
+            raise ConfigError(f"payload change point_mass must be >= 0, got {self.point_mass}")
+        if len(offset) != 3:
+            raise ShapeError(f"payload change offset must have 3 entries, got {offset}")
+        if self.mass is None and self.point_mass == 0.0:
+            raise ConfigError("payload change needs mass or point_mass; both are unset")
+
+    def apply(self, robot: Any) -> Any:
+        """The plant after this change: ``robot.with_payload(...)``."""
+        return robot.with_payload(
+            self.link,
+            mass=self.mass,
+            point_mass=self.point_mass,
+            offset=self.offset,
+            radius=self.radius,
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON description."""
+        return {
+            "time": self.time,
+            "link": self.link,
+            "mass": self.mass,
+            "point_mass": self.point_mass,
+            "offset": list(self.offset),
+            "radius": self.radius,
+        }
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One closed-loop experiment (THEORY.md §8 for the paper's).
+
+    Attributes:
+        duration: run length T in s; a positive multiple of ``delta``.
+        delta: control period δ in s.
+        plant_step: RK4 step h in s; δ must be an integer multiple of it.
+        x0: initial state x(0) = [q; q̇] (2n); ``None`` starts on the reference,
+            x(0) = x_d(0).
+        reference: the desired trajectory (default :class:`PaperReference`).
+        disturbances: external torque windows (added after saturation).
+        payload_changes: plant changes at given times (t = 0 allowed: "from the start").
+        saturate: clip the commanded torque at the plant's effort limits.
+        sensor_noise: standard deviation of white Gaussian noise on the measured x (a scalar
+            or one value per state entry, 2n); seeded by ``seed``.
+        measurement_delay: the controller at step k sees the measurement of step k − 1
+            (step 0 sees its own).
+        joint_friction: add τ_f = −damping q̇ − friction tanh(q̇ / ε) from the plant's URDF
+            ``<dynamics>`` (``robot.damping``, ``robot.friction``) inside the integration.
+        seed: seed of the sensor noise (and recorded in the Result).
+        name: label.
+        friction_smoothing: ε of the tanh friction model, in rad/s (> 0).
+    """
+
+    duration: float
+    delta: float = 0.02
+    plant_step: float = 0.001
+    x0: tuple[float, ...] | None = None
+    reference: Reference = field(default_factory=PaperReference)
+    disturbances: tuple[Disturbance, ...] = ()
+    payload_changes: tuple[PayloadChange, ...] = ()
+    saturate: bool = True
+    sensor_noise: float | tuple[float, ...] = 0.0
+    measurement_delay: bool = False
+    joint_friction: bool = False
+    seed: int = 0
+    name: str = ""
+    friction_smoothing: float = 0.01
+
+    def __post_init__(self) -> None:
+        for label in ("duration", "delta", "plant_step", "friction_smoothing"):
+            value = getattr(self, label)
+            if isinstance(value, bool) or not isinstance(value, (int, float, np.floating)):
+                raise ConfigError(f"{label} must be a number, got {value!r}")
+            if not (math.isfinite(value) and value > 0):
+                raise ConfigError(f"{label} must be finite and > 0, got {value}")
+            object.__setattr__(self, label, float(value))
+        ratio = self.delta / self.plant_step
+        if abs(ratio - round(ratio)) > _GRID_TOL * max(1.0, ratio) or round(ratio) < 1:
+            raise ConfigError(
+                f"delta = {self.delta} must be an integer multiple of plant_step = "
+                f"{self.plant_step} (ratio {ratio:.6g})"
+            )
+        steps = self.duration / self.delta
+        if abs(steps - round(steps)) > _GRID_TOL * max(1.0, steps) or round(steps) < 1:
+            raise ConfigError(
+                f"duration = {self.duration} must be a positive multiple of delta = {self.delta} "
+                f"(nearest: {max(1, round(steps)) * self.delta:.6g})"
+            )
+        if not isinstance(self.reference, Reference):
+            raise ConfigError(
+                "reference must be an nfdi.sim.reference.Reference (wrap a function in "
+                f"CallableReference), got {type(self.reference).__name__}"
+            )
+        object.__setattr__(self, "disturbances", tuple(self.disturbances))
+        object.__setattr__(self, "payload_changes", tuple(self.payload_changes))
+        for i, d in enumerate(self.disturbances):
+            if not isinstance(d, Disturbance):
+                raise ConfigError(f"disturbances[{i}] must be a Disturbance, got {d!r}")
+            if d.end > self.duration * (1 + _GRID_TOL):
+                raise ConfigError(
+                    f"disturbances[{i}] window [{d.start}, {d.end}) ends after the run "
+                    f"(duration {self.duration})"
+                )
+        for i, p in enumerate(self.payload_changes):
+            if not isinstance(p, PayloadChange):
+                raise ConfigError(f"payload_changes[{i}] must be a PayloadChange, got {p!r}")
+            if p.time > self.duration * (1 + _GRID_TOL):
+                raise ConfigError(
+                    f"payload_changes[{i}] at t = {p.time} is after the run "
+                    f"(duration {self.duration})"
+                )
+        times = [p.time for p in self.payload_changes]
+        if times != sorted(times):
+            raise ConfigError(f"payload_changes must be in time order, got times {times}")
+        if self.x0 is not None:
+            x0 = tuple(float(v) for v in np.asarray(self.x0, dtype=float).reshape(-1))
+            if not x0 or len(x0) % 2 or not all(math.isfinite(v) for v in x0):
+                raise ConfigError(f"x0 must be a finite [q; q̇] vector of even length, got {x0}")
+            object.__setattr__(self, "x0", x0)
+        noise = np.asarray(self.sensor_noise, dtype=float)
+        if noise.ndim > 1 or not np.all(np.isfinite(noise)) or np.any(noise < 0):
+            raise ConfigError(f"sensor_noise must be >= 0 (scalar or 2n), got {self.sensor_noise}")
+        object.__setattr__(
+            self, "sensor_noise", float(noise) if noise.ndim == 0 else tuple(noise.tolist())
+        )
+        if isinstance(self.seed, bool) or int(self.seed) != self.seed:
+            raise ConfigError(f"seed must be an integer, got {self.seed!r}")
+        object.__setattr__(self, "seed", int(self.seed))
+        for label in ("saturate", "measurement_delay", "joint_friction"):
+            object.__setattr__(self, label, bool(getattr(self, label)))
+        n = self.reference.n
+        if n is not None:
+            self.check_size(n)
+
+    @property
+    def n_steps(self) -> int:
+        """K, the number of controller steps (t_K = duration)."""
+        return round(self.duration / self.delta)
+
+    @property
+    def substeps(self) -> int:
+        """δ / h, the plant RK4 steps per control period."""
+        return round(self.delta / self.plant_step)
+
+    def check_size(self, n: int) -> None:
+        """Check that every joint-sized field has n (or 2n) entries.
+
+        Raises:
+            ShapeError: naming the field and the expected size.
+        """
+        if self.x0 is not None and len(self.x0) != 2 * n:
+            raise ShapeError(f"x0 has {len(self.x0)} entries; expected 2n = {2 * n}")
+        for i, d in enumerate(self.disturbances):
+            if len(d.torque) != n:
+                raise ShapeError(
+                    f"disturbances[{i}].torque has {len(d.torque)} entries; expected n = {n}"
+                )
+        if isinstance(self.sensor_noise, tuple) and len(self.sensor_noise) != 2 * n:
+            raise ShapeError(
+                f"sensor_noise has {len(self.sensor_noise)} entries; expected 1 or 2n = {2 * n}"
+            )
+        if self.reference.n is not None and self.reference.n != n:
+            raise ShapeError(f"reference has n = {self.reference.n} joints; expected {n}")
+
+    def replace(self, **changes: Any) -> Scenario:
+        """A copy with some fields changed (validated again)."""
+        return dataclasses.replace(self, **changes)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON description (the reference through its own ``to_dict``)."""
+        return {
+            "duration": self.duration,
+            "delta": self.delta,
+            "plant_step": self.plant_step,
+            "x0": None if self.x0 is None else list(self.x0),
+            "reference": self.reference.to_dict(),
+            "disturbances": [d.to_dict() for d in self.disturbances],
+            "payload_changes": [p.to_dict() for p in self.payload_changes],
+            "saturate": self.saturate,
+            "sensor_noise": (
+                list(self.sensor_noise)
+                if isinstance(self.sensor_noise, tuple)
+                else self.sensor_noise
+            ),
+            "measurement_delay": self.measurement_delay,
+            "joint_friction": self.joint_friction,
+            "seed": self.seed,
+            "name": self.name,
+            "friction_smoothing": self.friction_smoothing,
+        }
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> Scenario:
+        """Rebuild from :meth:`to_dict` (not for callable references).
+
+        Raises:
+            SerializationError: for a callable reference.
+            ConfigError: for invalid values.
+        """
+        data = dict(data)
+        data["reference"] = reference_from_dict(data["reference"])
+        data["disturbances"] = tuple(Disturbance(**d) for d in data.get("disturbances", ()))
+        data["payload_changes"] = tuple(
+            PayloadChange(**p) for p in data.get("payload_changes", ())
+        )
+        if isinstance(data.get("sensor_noise"), list):
+            data["sensor_noise"] = tuple(data["sensor_noise"])
+        return cls(**data)
+
+
+#: The paper's initial state x(0) = [q1, q2, q̇1, q̇2] (THEORY.md §8).
+PAPER_X0 = (1.0, 1.0, -0.5, -2.0)
+#: The paper's disturbance: 250 N·m on joint 1, 125 N·m on joint 2, t ∈ [20, 25] s.
+PAPER_DISTURBANCE = Disturbance(20.0, 25.0, (250.0, 125.0))
+#: Experiment 2's payload: link 2 weighs 10.25 kg instead of 6.25 kg.
+PAPER_PAYLOAD_MASS = 10.25
+
+
+def paper_experiment(
+    experiment: int, *, payload_switch_time: float = 0.0, saturate: bool = False
+) -> Scenario:
+    """The paper's experiment 1 or 2 (THEORY.md §8) on the shipped two-link arm.
+
+    Both: paper reference, x(0) = [q1, q2, q̇1, q̇2] = [1.0, 1.0, −0.5, −2.0], 60 s,
+    δ = 0.02 s, RK4 at 1 ms, disturbance 250 / 125 N·m on t ∈ [20, 25) s, unsaturated (as in
+    the paper; ``saturate=True`` gives the variant at the URDF effort limits).
+    Experiment 2 also sets the mass of ``link2`` to 10.25 kg in the plant from
+    ``payload_switch_time`` (0 s: from the start **[choice]**; 30 s: the switching variant).
+
+    Raises:
+        ConfigError: for an experiment other than 1 or 2, or a switch time with experiment 1.
+    """
+    if experiment not in (1, 2) or isinstance(experiment, bool):
+        raise ConfigError(f"experiment must be 1 or 2, got {experiment!r}")
+    payload: tuple[PayloadChange, ...] = ()
+    name = "paper-exp1"
+    if experiment == 2:
+        payload = (PayloadChange(payload_switch_time, "link2", mass=PAPER_PAYLOAD_MASS),)
+        name = "paper-exp2" if payload_switch_time == 0.0 else (
+            f"paper-exp2-switch{payload_switch_time:g}"
+        )
+    elif payload_switch_time != 0.0:
+        raise ConfigError("payload_switch_time applies to experiment 2 only")
+    if saturate:
+        name += "-saturated"
+    return Scenario(
+        duration=60.0,
+        delta=0.02,
+        plant_step=0.001,
+        x0=PAPER_X0,
+        reference=PaperReference(),
+        disturbances=(PAPER_DISTURBANCE,),
+        payload_changes=payload,
+        saturate=saturate,
+        name=name,
+    )

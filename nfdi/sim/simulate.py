@@ -1,0 +1,418 @@
+"""Closed-loop simulation: RK4 plant, zero-order-hold controller (DESIGN.md, nfdi.sim).
+
+At every controller instant t_k = k δ (k = 0..K−1):
+
+1. measure y(k) = x(k) + noise (seeded; ``Scenario.sensor_noise``); the controller sees y(k),
+   or y(k − 1) with ``measurement_delay`` (y(0) at k = 0);
+2. u_c = controller.step(k, y, x_d(k), x_d(k+1), q̈_d(k)), timed with ``time.perf_counter``;
+3. u = clip(u_c, −τ_max, τ_max) at the plant's effort limits when ``saturate`` (unlimited
+   joints are not clipped); ``controller.notify_saturation(u ≠ u_c)``;
+4. hold u over [t_k, t_k+1) and integrate D(q) q̈ + C q̇ + g = u + τ_dist (+ τ_f) with classical
+   RK4 at the plant step through ``plant.aba``; disturbances (external) are added after the
+   saturation; payload changes swap the plant at their time.
+
+Divergence: after each period the state must be finite and |q̇_l| ≤ 10 v̄_l, with v̄_l the
+URDF velocity limit where given and max(1, max_t |q̇_d,l(t)|) rad/s where not. Otherwise the
+run stops with :class:`~nfdi.errors.DivergenceError` whose ``partial_result`` ends with the
+offending state (``step`` is its index). A non-finite torque from the controller stops the run
+the same way, before it reaches the plant.
+
+Ctrl-C: :class:`SimulationInterrupted` (a ``KeyboardInterrupt``) is raised with the finished
+periods in ``partial_result`` — scripts still stop, and interactive users keep the work.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import itertools
+import platform
+import sys
+import time
+from typing import Any
+
+import numpy as np
+
+from nfdi.control.base import Controller
+from nfdi.errors import ConfigError, DivergenceError, ModelMismatchError, ShapeError
+from nfdi.sim.result import Result
+from nfdi.sim.scenario import _GRID_TOL, Scenario
+
+__all__ = ["DIVERGENCE_FACTOR", "SimulationInterrupted", "simulate", "speed_bounds"]
+
+#: Speeds above this multiple of the velocity bound count as divergence.
+DIVERGENCE_FACTOR = 10.0
+
+
+class SimulationInterrupted(KeyboardInterrupt):
+    """Ctrl-C during :func:`simulate`; ``partial_result`` holds the finished periods."""
+
+    def __init__(self, message: str, partial_result: Result | None = None):
+        super().__init__(message)
+        self.partial_result = partial_result
+
+
+def speed_bounds(plant: Any, qd_d: np.ndarray) -> np.ndarray:
+    """Divergence thresholds (n,): 10 × (URDF velocity limit, or max(1, max|q̇_d|) if none)."""
+    ref_speed = np.maximum(1.0, np.max(np.abs(qd_d), axis=0))
+    given = np.asarray(plant.velocity_given, dtype=bool) & np.isfinite(plant.velocity_limit)
+    return DIVERGENCE_FACTOR * np.where(given, plant.velocity_limit, ref_speed)
+
+
+def simulate(
+    plant: Any,
+    controller: Controller,
+    scenario: Scenario,
+    *,
+    progress: bool | None = None,
+) -> Result:
+    """Run ``controller`` on ``plant`` through ``scenario`` and record a :class:`Result`.
+
+    Args:
+        plant: the simulated arm (an :class:`nfdi.Robot`); payload changes derive from it.
+        controller: a :class:`~nfdi.control.base.Controller` with the same n and δ.
+        scenario: the experiment.
+        progress: show a tqdm bar; ``None`` shows it when stderr is a terminal.
+
+    Returns:
+        The Result, ``meta["status"] == "completed"``.
+
+    Raises:
+        ModelMismatchError: controller.n ≠ plant.n or controller.delta ≠ scenario.delta.
+        ShapeError: scenario fields (x0, disturbances, reference) of the wrong size, or a
+            controller torque that is not (n,).
+        ConfigError: a payload link the plant does not have, or diagnostics whose keys or
+            shapes change between steps.
+        DivergenceError: the loop diverged (``partial_result``, ``step``).
+        SimulationInterrupted: Ctrl-C (``partial_result``).
+    """
+    n = plant.n
+    if controller.n != n:
+        raise ModelMismatchError(
+            f"controller {controller.name!r} has n = {controller.n} joints; the plant "
+            f"{plant.name!r} has {n}"
+        )
+    if abs(controller.delta - scenario.delta) > _GRID_TOL * scenario.delta:
+        raise ModelMismatchError(
+            f"controller {controller.name!r} has delta = {controller.delta}; the scenario "
+            f"{scenario.name!r} has delta = {scenario.delta}"
+        )
+    scenario.check_size(n)
+    if progress is None:
+        progress = sys.stderr.isatty()
+    run = _Run(plant, controller, scenario, bool(progress))
+    return run.execute()
+
+
+class _Run:
+    """State of one simulation (arrays preallocated for K steps)."""
+
+    def __init__(self, plant: Any, controller: Controller, scenario: Scenario, progress: bool):
+        self.plant, self.controller, self.scenario, self.progress = (
+            plant, controller, scenario, progress
+        )
+        n, K = plant.n, scenario.n_steps
+        self.n, self.K = n, K
+        self.t = np.arange(K + 1) * scenario.delta
+        self.q_d, self.qd_d, self.qdd_d = scenario.reference.sample(self.t)
+        if self.q_d.shape != (K + 1, n):
+            raise ShapeError(f"reference gives q_d of shape {self.q_d.shape[1:]}; expected ({n},)")
+        self.xd = np.concatenate([self.q_d, self.qd_d], axis=1)
+        self.q = np.empty((K + 1, n))
+        self.qd = np.empty((K + 1, n))
+        self.u = np.zeros((K, n))
+        self.tau_dist = np.zeros((K, n))
+        self.saturated = np.zeros(K, dtype=bool)
+        self.step_time = np.zeros(K)
+        self.diagnostics: dict[str, np.ndarray] = {}
+        self.vmax = speed_bounds(plant, self.qd_d)
+        self.schedule = _schedule(plant, scenario)
+        self.done = 0  # periods finished: states 0..done are valid
+        self.wall_start = time.perf_counter()
+        self.started = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
+
+    # ------------------------------------------------------------------ main loop
+    def execute(self) -> Result:
+        sc, ctrl, n, K, S = self.scenario, self.controller, self.n, self.K, self.scenario.substeps
+        consts = _step_constants(sc.plant_step, n)
+        x0 = self.xd[0].copy() if sc.x0 is None else np.array(sc.x0, dtype=float)
+        q, v = x0[:n].copy(), x0[n:].copy()
+        self.q[0], self.qd[0] = q, v
+        rng = np.random.default_rng(sc.seed)
+        noise = np.broadcast_to(np.asarray(sc.sensor_noise, dtype=float), (2 * n,))
+        noisy = bool(np.any(noise > 0))
+        effort = np.asarray(self.plant.effort_limit, dtype=float)
+        clip = sc.saturate and bool(np.any(np.isfinite(effort)))
+        friction = sc.joint_friction
+        qdd, vmax = self.qdd_d, self.vmax
+        schedule, seg = self.schedule, 0
+        bar = _progress_bar(K, sc.name, self.progress)
+
+        def measure() -> np.ndarray:  # y(k) = x(k) + noise
+            y = np.concatenate([q, v])
+            if noisy:
+                y += noise * rng.standard_normal(2 * n)
+            return y
+
+        try:
+            with np.errstate(over="ignore", invalid="ignore"):
+                y = measure()
+                ctrl.reset(y.copy(), self.xd[0].copy())
+                for k in range(K):
+                    y_prev, y = y, (measure() if k else y)
+                    seen = y_prev if sc.measurement_delay else y
+                    t0 = time.perf_counter()
+                    u_c = ctrl.step(k, seen.copy(), self.xd[k].copy(), self.xd[k + 1].copy(),
+                                    None if qdd is None else qdd[k].copy())
+                    self.step_time[k] = time.perf_counter() - t0
+                    u_c = np.asarray(u_c, dtype=float)
+                    if u_c.shape != (n,):
+                        raise ShapeError(f"controller {ctrl.name!r} returned a torque of shape "
+                                         f"{u_c.shape} at step {k}; expected ({n},)")
+                    if not np.isfinite(u_c).all():
+                        raise self._diverged(k, f"controller {ctrl.name!r} returned a "
+                                             f"non-finite torque {u_c.tolist()} at step {k}")
+                    u = np.minimum(np.maximum(u_c, -effort), effort) if clip else u_c
+                    sat = clip and bool((u != u_c).any())
+                    ctrl.notify_saturation(sat)
+                    self.saturated[k] = sat
+                    self._record_step(k, u)
+                    # zero-order hold over [kS, (k+1)S) plant steps, split at schedule events
+                    j, j_end = k * S, (k + 1) * S
+                    dist = self.tau_dist[k]
+                    while j < j_end:
+                        while schedule[seg][1] <= j:
+                            seg += 1
+                        _, s_end, tau_d, robot = schedule[seg]
+                        m = min(s_end, j_end) - j
+                        tau = u + tau_d if tau_d is not None else u
+                        if tau_d is not None:
+                            dist += tau_d * (m / S)
+                        if friction:
+                            q, v = _rk4_friction(robot, q, v, tau, consts, m,
+                                                 sc.friction_smoothing)
+                        else:
+                            q, v = _rk4(robot.aba, q, v, tau, consts, m)
+                        j += m
+                    self.q[k + 1], self.qd[k + 1] = q, v
+                    if not (np.isfinite(q).all() and (np.abs(v) <= vmax).all()):
+                        raise self._diverged(k + 1, self._divergence_message(k + 1, q, v))
+                    self.done = k + 1
+                    if bar is not None:
+                        bar.update(1)
+        except KeyboardInterrupt:
+            partial = self._result(self.done, "interrupted")
+            raise SimulationInterrupted(
+                f"simulation {sc.name!r} interrupted at t = {self.t[self.done]:.3f} s "
+                f"({self.done}/{K} periods); the partial Result is in .partial_result",
+                partial,
+            ) from None
+        finally:
+            if bar is not None:
+                bar.close()
+        return self._result(K, "completed")
+
+    # ------------------------------------------------------------------ recording
+    def _record_step(self, k: int, u: np.ndarray) -> None:
+        self.u[k] = u
+        diag = self.controller.diagnostics()
+        if k == 0:
+            for key, value in diag.items():
+                arr = np.asarray(value)
+                self.diagnostics[key] = np.zeros((self.K, *arr.shape), dtype=arr.dtype)
+            self._diag_slots = list(self.diagnostics.items())
+        if diag.keys() != self.diagnostics.keys():
+            raise ConfigError(
+                f"controller {self.controller.name!r} diagnostics keys changed at step {k}: "
+                f"{sorted(diag)} vs {sorted(self.diagnostics)}"
+            )
+        for key, store in self._diag_slots:
+            value = diag[key]
+            if np.shape(value) != store.shape[1:]:
+                raise ConfigError(
+                    f"controller {self.controller.name!r} diagnostics[{key!r}] has shape "
+                    f"{np.shape(value)} at step {k}; it had {store.shape[1:]}"
+                )
+            store[k] = value
+
+    def _divergence_message(self, i: int, q: np.ndarray, v: np.ndarray) -> str:
+        names = list(self.plant.joint_names)
+        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
+            return (f"closed loop diverged at t = {self.t[i]:.3f} s (step {i}): "
+                    f"non-finite state q = {q.tolist()}, q̇ = {v.tolist()}")
+        l = int(np.argmax(np.abs(v) / self.vmax))
+        return (f"closed loop diverged at t = {self.t[i]:.3f} s (step {i}): joint {names[l]!r} "
+                f"speed |q̇| = {abs(v[l]):.4g} exceeds {self.vmax[l]:.4g} rad/s "
+                f"({DIVERGENCE_FACTOR:g} × its velocity bound)")
+
+    def _diverged(self, i: int, message: str) -> DivergenceError:
+        """The error for a failure at state i: the partial Result holds states 0..i."""
+        partial = self._result(i, "diverged", extra={"divergence": {"step": i,
+                                                                    "message": message}})
+        return DivergenceError(message, partial_result=partial, step=i)
+
+    def _result(self, states: int, status: str, extra: dict[str, Any] | None = None) -> Result:
+        """Result with states 0..states and controller steps 0..states−1."""
+        meta = self._meta(status)
+        if extra:
+            meta.update(extra)
+        return Result(
+            t=self.t[: states + 1],
+            q=self.q[: states + 1],
+            qd=self.qd[: states + 1],
+            q_d=self.q_d[: states + 1],
+            qd_d=self.qd_d[: states + 1],
+            u=self.u[:states],
+            tau_dist=self.tau_dist[:states],
+            saturated=self.saturated[:states],
+            step_time=self.step_time[:states],
+            diagnostics={key: arr[:states] for key, arr in self.diagnostics.items()},
+            meta=meta,
+        )
+
+    def _meta(self, status: str) -> dict[str, Any]:
+        import pinocchio
+
+        import nfdi
+
+        ctrl = self.controller
+        return {
+            "status": status,
+            "plant": self.plant.source,
+            "plant_name": self.plant.name,
+            "plant_fingerprint": self.plant.fingerprint,
+            "joint_names": list(self.plant.joint_names),
+            "plants": [robot.source for robot in _unique_plants(self.schedule)],
+            "controller": ctrl.config(),
+            "controller_name": ctrl.name,
+            "nominal_robot": _nominal_source(ctrl),
+            "scenario": self.scenario.to_dict(),
+            "seed": self.scenario.seed,
+            "speed_bounds": self.vmax.tolist(),
+            "versions": {
+                "nfdi": nfdi.__version__,
+                "pinocchio": pinocchio.__version__,
+                "numpy": np.__version__,
+                "python": platform.python_version(),
+            },
+            "started": self.started,
+            "wall_time": time.perf_counter() - self.wall_start,
+        }
+
+
+# ---------------------------------------------------------------------- plant integration
+def _rk4(aba: Any, q: np.ndarray, v: np.ndarray, tau: np.ndarray, consts: tuple, steps: int):
+    """``steps`` classical RK4 steps of q̈ = aba(q, q̇, τ) with τ held; returns (q, q̇).
+
+    ``consts`` is :func:`_step_constants` (h).
+
+    Written in Runge–Kutta–Nyström form (identical to RK4 on [q; q̇]) with as few array
+    operations as possible: this loop is the simulator's cost. The step constants are (n,)
+    arrays because array × array is about twice as fast as float × array on small arrays.
+    """
+    h2, h6, hh2, hh4, hh6, h = consts
+    for _ in range(steps):
+        a1 = aba(q, v, tau)
+        half = h2 * v
+        qm = q + half  # q + h/2 q̇
+        a2 = aba(qm, v + h2 * a1, tau)
+        a3 = aba(qm + hh4 * a1, v + h2 * a2, tau)
+        qe = qm + half  # q + h q̇
+        a4 = aba(qe + hh2 * a2, v + h * a3, tau)
+        s = a2 + a3
+        w = a1 + s
+        q = qe + hh6 * w  # q + h q̇ + h²/6 (a1 + a2 + a3)
+        v = v + h6 * (w + s + a4)  # q̇ + h/6 (a1 + 2 a2 + 2 a3 + a4)
+    return q, v
+
+
+def _rk4_friction(robot: Any, q: np.ndarray, v: np.ndarray, tau: np.ndarray, consts: tuple,
+                  steps: int, eps: float):
+    """:func:`_rk4` with τ_f = −damping q̇ − friction tanh(q̇/ε) added at every stage."""
+    damping = np.asarray(robot.damping, dtype=float)
+    coulomb = np.asarray(robot.friction, dtype=float)
+    aba = robot.aba
+
+    def acc(qq: np.ndarray, vv: np.ndarray) -> np.ndarray:
+        return aba(qq, vv, tau - damping * vv - coulomb * np.tanh(vv / eps))
+
+    h2, h6, hh2, hh4, hh6, h = consts
+    for _ in range(steps):
+        a1 = acc(q, v)
+        half = h2 * v
+        qm = q + half  # q + h/2 q̇
+        a2 = acc(qm, v + h2 * a1)
+        a3 = acc(qm + hh4 * a1, v + h2 * a2)
+        qe = qm + half  # q + h q̇
+        a4 = acc(qe + hh2 * a2, v + h * a3)
+        s = a2 + a3
+        w = a1 + s
+        q = qe + hh6 * w  # q + h q̇ + h²/6 (a1 + a2 + a3)
+        v = v + h6 * (w + s + a4)  # q̇ + h/6 (a1 + 2 a2 + 2 a3 + a4)
+    return q, v
+
+
+def _step_constants(h: float, n: int) -> tuple[np.ndarray, ...]:
+    """h/2, h/6, h²/2, h²/4, h²/6, h as (n,) arrays (RK4 in Nyström form)."""
+    return tuple(np.full(n, c) for c in (0.5 * h, h / 6.0, 0.5 * h * h, 0.25 * h * h,
+                                         h * h / 6.0, h))
+
+
+def _schedule(plant: Any, scenario: Scenario) -> list[tuple[int, int, np.ndarray | None, Any]]:
+    """Piecewise-constant plant input: [(j_start, j_end, τ_dist or None, robot)] over plant steps.
+
+    Plant step j covers [j h, (j+1) h); a window [start, end) holds the steps whose start time
+    is in it; a payload change at t applies from the first step starting at or after t.
+    """
+    h, total = scenario.plant_step, scenario.n_steps * scenario.substeps
+
+    def index(time_s: float) -> int:
+        return min(total, int(np.ceil(time_s / h - _GRID_TOL)))
+
+    windows = [(index(d.start), index(d.end), np.array(d.torque)) for d in scenario.disturbances]
+    plants, robot = [], plant
+    for change in scenario.payload_changes:
+        robot = change.apply(robot)
+        plants.append((index(change.time), robot))
+    cuts = sorted({0, total, *[w[0] for w in windows], *[w[1] for w in windows],
+                   *[p[0] for p in plants]})
+    schedule = []
+    for a, b in itertools.pairwise(cuts):
+        if a == b:
+            continue
+        active = [w[2] for w in windows if w[0] <= a < w[1]]
+        tau_d = np.sum(active, axis=0) if active else None
+        robot = plant
+        for j, r in plants:
+            if j <= a:
+                robot = r
+        schedule.append((a, b, tau_d, robot))
+    return schedule
+
+
+def _nominal_source(controller: Controller) -> dict[str, Any] | None:
+    """``source`` of the controller's nominal Robot: ``controller.model.robot`` (a sector
+    model), ``controller.model`` or ``controller.robot`` (a Robot); None if it has none."""
+    for attr in ("model", "robot"):
+        obj = getattr(controller, attr, None)
+        robot = getattr(obj, "robot", obj)
+        source = getattr(robot, "source", None)
+        if isinstance(source, dict):
+            return source
+    return None
+
+
+def _unique_plants(schedule: list) -> list[Any]:
+    seen: list[Any] = []
+    for *_, robot in schedule:
+        if all(robot is not r for r in seen):
+            seen.append(robot)
+    return seen
+
+
+def _progress_bar(total: int, name: str, enabled: bool):
+    if not enabled:
+        return None
+    from tqdm import tqdm
+
+    return tqdm(total=total, desc=name or "simulate", unit="step", mininterval=0.5,
+                file=sys.stderr, leave=False)

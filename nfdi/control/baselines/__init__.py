@@ -1,0 +1,27 @@
+"""Baseline controllers in the same harness as the DNF controller (THEORY.md §7).
+
+- :class:`DNNController` — the paper's baseline: Ge–Lee–Harris RBF-network adaptive control.
+- :class:`ComputedTorqueController` — τ = rnea(q, q̇, q̈_d − K_v ė − K_p e) with the exact,
+  nominal or perturbed model; :class:`DiscreteComputedTorqueController` — the same on the
+  discrete model of THEORY.md §1 with designed S(k+1) = r S(k).
+- :class:`PDGravityController` — PD plus nominal gravity compensation.
+- :class:`SlotineLiController` — Slotine–Li adaptive control with Pinocchio's regressor.
+"""
+
+from nfdi.control.baselines._rbf import RBFLayer
+from nfdi.control.baselines.computed_torque import (
+    ComputedTorqueController,
+    DiscreteComputedTorqueController,
+)
+from nfdi.control.baselines.dnn import DNNController
+from nfdi.control.baselines.pd import PDGravityController
+from nfdi.control.baselines.slotine_li import SlotineLiController
+
+__all__ = [
+    "ComputedTorqueController",
+    "DNNController",
+    "DiscreteComputedTorqueController",
+    "PDGravityController",
+    "RBFLayer",
+    "SlotineLiController",
+]

@@ -1,0 +1,212 @@
+"""The paper's DNN baseline: Ge–Lee–Harris RBF-network adaptive control (THEORY.md §7).
+
+Continuous-time design (Ge, Lee, Harris 1998), sampled at δ with zero-order hold:
+
+    e = q_d − q,  r_f = ė + Λ e,  q̇_r = q̇_d + Λ e,  q̈_r = q̈_d + Λ ė
+    D̂_kj(q) = θ̂_kjᵀ ξ(q),  Ĉ_kj(q, q̇) = α̂_kjᵀ ξ_c(q, q̇),  Ĝ_k(q) = β̂_kᵀ η(q)
+    τ = D̂ q̈_r + Ĉ q̇_r + Ĝ + K r_f + k_s tanh(r_f / ε)            (smooth sign)
+    θ̂̇_kj = Γ_D ξ q̈_r,j r_f,k,  α̂̇_kj = Γ_C ξ_c q̇_r,j r_f,k,  β̂̇_k = Γ_G η r_f,k
+
+The weight updates are discretized with forward Euler at δ: the torque u(k) uses the weights
+Ŵ(k), then Ŵ(k+1) = Ŵ(k) + δ Ŵ̇(k). Weights start at zero (the paper: "totally unknown").
+ξ and η are the same Gaussian layer over q (:class:`~nfdi.control.baselines._rbf.RBFLayer`),
+ξ_c a layer over (q, q̇). No Python loop runs over elements or centres in :meth:`step`.
+
+Defaults (:meth:`DNNController.two_link`, the shipped arm, THEORY.md §8): Λ = diag(5, 5),
+K = diag(60, 30) N·m·s/rad, k_s = 5 N·m, ε = 0.05 rad/s,
+Γ_D = 13, Γ_C = 12, Γ_G = 25; ξ = η: 7 × 7 grid over q ∈ [−1.5, 1.5]² rad (49 centres,
+width 0.5 rad); ξ_c: 5⁴ grid over q ∈ [−1.5, 1.5]², q̇ ∈ [−4, 4]² rad/s (625 centres,
+widths 0.75 rad, 2 rad/s) — the range the paper's reference and initial state visit.
+For larger arms :meth:`DNNController.for_box` places Latin-hypercube centres (stated count).
+
+Λ is not the DNF controller's diag(23, 25): with it this law diverges within 0.3 s on the
+paper's start at δ = 20 ms *and* at 1 ms (the adaptation gain grows with ‖q̈_r‖² = ‖q̈_d + Λ ė‖²).
+At δ = 20 ms the paper's Γ diverge for every Λ ∈ {5, 10, 23}, K ∈ {10, 30, 60, 120} tried
+(within 0.1 s): the continuous-time design does not survive 20 ms sampling on this arm.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from nfdi.control.base import Controller
+from nfdi.control.baselines._rbf import RBFLayer
+from nfdi.errors import ConfigError, ShapeError
+
+__all__ = ["DNN_DIAGNOSTIC_KEYS", "DNNController"]
+
+DNN_DIAGNOSTIC_KEYS = ("r_f", "u_nn", "u_fb", "u_robust", "D_hat_norm", "C_hat_norm",
+                       "G_hat_norm")
+
+#: The paper's learning rates (eq. (34)).
+PAPER_GAMMAS = {"gamma_D": 13.0, "gamma_C": 12.0, "gamma_G": 25.0}
+
+
+def _per_joint(name: str, value: Any, n: int, positive: bool = True) -> np.ndarray:
+    arr = np.atleast_1d(np.asarray(value, dtype=float))
+    if arr.ndim != 1 or arr.size not in (1, n):
+        raise ShapeError(f"{name} must be a scalar or {n} values, got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)) or (positive and np.any(arr <= 0)):
+        raise ConfigError(f"{name} must be finite and > 0, got {arr.tolist()}")
+    return np.broadcast_to(arr, (n,)).astype(float)
+
+
+class DNNController(Controller):
+    """Ge–Lee–Harris RBF-network adaptive controller at period δ (THEORY.md §7).
+
+    Args:
+        n: number of joints.
+        delta: control period δ (s).
+        layer_q: ξ = η, the Gaussian layer over q (input dimension n).
+        layer_qv: ξ_c, the Gaussian layer over x = [q; q̇] (input dimension 2n).
+        lam: Λ (filtered-error slope), scalar or (n,).
+        K: K, feedback gain on r_f (N·m·s/rad), scalar or (n,).
+        k_s: k_s, robust gain (N·m), ≥ 0, scalar or (n,).
+        eps: ε of the smooth sign tanh(r_f / ε) (rad/s).
+        gamma_D, gamma_C, gamma_G: Γ_D, Γ_C, Γ_G (the paper: 13, 12, 25).
+        name: label.
+    """
+
+    def __init__(
+        self,
+        n: int,
+        delta: float,
+        layer_q: RBFLayer,
+        layer_qv: RBFLayer,
+        *,
+        lam: Any = 5.0,
+        K: Any = 30.0,
+        k_s: Any = 5.0,
+        eps: float = 0.05,
+        gamma_D: float = 13.0,
+        gamma_C: float = 12.0,
+        gamma_G: float = 25.0,
+        name: str = "dnn",
+    ) -> None:
+        self.n = int(n)
+        self.delta = float(delta)
+        if not (np.isfinite(self.delta) and self.delta > 0):
+            raise ConfigError(f"delta (δ) must be > 0, got {delta}")
+        if layer_q.dim != self.n or layer_qv.dim != 2 * self.n:
+            raise ShapeError(f"layer_q must take q ({self.n}) and layer_qv x ({2 * self.n}); "
+                             f"got dims {layer_q.dim}, {layer_qv.dim}")
+        self.layer_q, self.layer_qv = layer_q, layer_qv
+        self.lam = _per_joint("lam (Λ)", lam, self.n)
+        self.K = _per_joint("K", K, self.n)
+        self.k_s = _per_joint("k_s", k_s, self.n, positive=False)
+        if np.any(self.k_s < 0):
+            raise ConfigError(f"k_s must be ≥ 0, got {self.k_s.tolist()}")
+        if not (np.isfinite(eps) and eps > 0):
+            raise ConfigError(f"eps (ε of the smooth sign) must be > 0, got {eps}")
+        self.eps = float(eps)
+        for label, g in (("gamma_D", gamma_D), ("gamma_C", gamma_C), ("gamma_G", gamma_G)):
+            if not (np.isfinite(g) and g >= 0):
+                raise ConfigError(f"{label} must be finite and ≥ 0, got {g}")
+        self.gamma_D, self.gamma_C, self.gamma_G = float(gamma_D), float(gamma_C), float(gamma_G)
+        self.name = name
+        self.reset(np.zeros(2 * self.n), np.zeros(2 * self.n))
+
+    # ------------------------------------------------------------------ constructors
+    @classmethod
+    def for_box(
+        cls,
+        delta: float,
+        q_lower: Any,
+        q_upper: Any,
+        v_lower: Any,
+        v_upper: Any,
+        *,
+        grid_q: int = 7,
+        grid_qv: int = 5,
+        lhs_count: int = 512,
+        lhs_seed: int = 0,
+        max_grid: int = 5000,
+        **kwargs: Any,
+    ) -> DNNController:
+        """Centres over the state box: a grid when it has ≤ ``max_grid`` centres, else LHS.
+
+        ξ(q) gets ``grid_q``ⁿ grid centres (or ``lhs_count`` Latin-hypercube ones), ξ_c(q, q̇)
+        ``grid_qv``²ⁿ (or ``lhs_count``). For the two-link arm: 49 and 625 grid centres; for a
+        6- or 7-joint arm both layers are Latin-hypercube samples of ``lhs_count`` centres.
+        """
+        ql, qu = np.asarray(q_lower, float), np.asarray(q_upper, float)
+        vl, vu = np.asarray(v_lower, float), np.asarray(v_upper, float)
+        n = ql.size
+        xl, xu = np.concatenate([ql, vl]), np.concatenate([qu, vu])
+        lq = (RBFLayer.grid(ql, qu, grid_q) if grid_q**n <= max_grid
+              else RBFLayer.latin_hypercube(ql, qu, lhs_count, lhs_seed))
+        lqv = (RBFLayer.grid(xl, xu, grid_qv) if grid_qv ** (2 * n) <= max_grid
+               else RBFLayer.latin_hypercube(xl, xu, lhs_count, lhs_seed + 1))
+        return cls(n, delta, lq, lqv, **kwargs)
+
+    @classmethod
+    def two_link(cls, delta: float = 0.02, **kwargs: Any) -> DNNController:
+        """The defaults for the shipped arm on the paper's experiments (module docstring)."""
+        kwargs.setdefault("K", (60.0, 30.0))
+        return cls.for_box(delta, [-1.5, -1.5], [1.5, 1.5], [-4.0, -4.0], [4.0, 4.0],
+                           grid_q=7, grid_qv=5, **kwargs)
+
+    # ------------------------------------------------------------------ interface
+    def reset(self, x0: np.ndarray, xd0: np.ndarray) -> None:
+        """Zero weights (θ̂ = α̂ = β̂ = 0)."""
+        n = self.n
+        self.theta = np.zeros((n, n, self.layer_q.size))  # θ̂_kj
+        self.alpha = np.zeros((n, n, self.layer_qv.size))  # α̂_kj
+        self.beta = np.zeros((n, self.layer_q.size))  # β̂_k
+        z = np.zeros(n)
+        self._diag = {"r_f": z, "u_nn": z, "u_fb": z, "u_robust": z, "D_hat_norm": 0.0,
+                      "C_hat_norm": 0.0, "G_hat_norm": 0.0}
+
+    def step(
+        self,
+        k: int,
+        x: np.ndarray,
+        xd_k: np.ndarray,
+        xd_k1: np.ndarray,
+        qdd_k: np.ndarray | None = None,
+    ) -> np.ndarray:
+        """τ(k) with the weights Ŵ(k), then the forward-Euler update Ŵ(k+1) (THEORY §7)."""
+        n, lam = self.n, self.lam
+        x = np.asarray(x, dtype=float)
+        q, v = x[:n], x[n:]
+        qdd = self.reference_acceleration(xd_k, xd_k1, qdd_k)
+        e = xd_k[:n] - q  # e = q_d − q
+        ed = xd_k[n:] - v
+        r = ed + lam * e  # r_f
+        v_r = xd_k[n:] + lam * e  # q̇_r
+        a_r = qdd + lam * ed  # q̈_r
+        xi = self.layer_q(q)  # ξ(q) = η(q)
+        xc = self.layer_qv(x)  # ξ_c(q, q̇)
+        D_hat = self.theta @ xi
+        C_hat = self.alpha @ xc
+        G_hat = self.beta @ xi
+        u_nn = D_hat @ a_r + C_hat @ v_r + G_hat
+        u_fb = self.K * r
+        u_rob = self.k_s * np.tanh(r / self.eps)
+        u = u_nn + u_fb + u_rob
+        d = self.delta
+        self.theta += (d * self.gamma_D) * np.multiply.outer(np.outer(r, a_r), xi)
+        self.alpha += (d * self.gamma_C) * np.multiply.outer(np.outer(r, v_r), xc)
+        self.beta += (d * self.gamma_G) * np.outer(r, xi)
+        self._diag = {"r_f": r, "u_nn": u_nn, "u_fb": u_fb, "u_robust": u_rob,
+                      "D_hat_norm": float(np.sqrt(np.sum(D_hat * D_hat))),
+                      "C_hat_norm": float(np.sqrt(np.sum(C_hat * C_hat))),
+                      "G_hat_norm": float(np.sqrt(G_hat @ G_hat))}
+        return u
+
+    def diagnostics(self) -> dict[str, Any]:
+        """r_f, u_nn = D̂ q̈_r + Ĉ q̇_r + Ĝ, u_fb = K r_f, u_robust, ‖D̂‖_F, ‖Ĉ‖_F, ‖Ĝ‖."""
+        return dict(self._diag)
+
+    def config(self) -> dict[str, Any]:
+        """Gains, learning rates and RBF layers."""
+        return {
+            "name": self.name, "kind": "dnn", "delta": self.delta,
+            "lam": self.lam.tolist(), "K": self.K.tolist(), "k_s": self.k_s.tolist(),
+            "eps": self.eps, "gamma_D": self.gamma_D, "gamma_C": self.gamma_C,
+            "gamma_G": self.gamma_G, "layer_q": self.layer_q.to_json(),
+            "layer_qv": self.layer_qv.to_json(), "weight_init": "zero",
+            "discretization": "forward Euler at delta, ZOH torque",
+        }

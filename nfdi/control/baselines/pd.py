@@ -1,0 +1,83 @@
+"""PD control with gravity compensation from the nominal model, sampled at δ with ZOH.
+
+    e = q − q_d,  τ = ĝ(q) − K_p e − K_d ė
+
+Defaults: K_d = K = diag(60, 30) N·m·s/rad (the K of the DNN and Slotine–Li baselines) and
+K_p = K Λ with Λ = diag(23, 25) (the DNF controller's Λ): the feedback K (ė + Λ e).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from nfdi.control.base import Controller
+from nfdi.control.baselines.computed_torque import _per_joint, _two_link_default
+from nfdi.errors import ConfigError
+
+__all__ = ["PD_DIAGNOSTIC_KEYS", "PDGravityController"]
+
+PD_DIAGNOSTIC_KEYS = ("gravity", "error")
+
+
+class PDGravityController(Controller):
+    """τ = ĝ(q) − K_p (q − q_d) − K_d (q̇ − q̇_d) with ĝ of the given (nominal) model.
+
+    Args:
+        model: the Robot whose gravity ĝ(q) is compensated.
+        delta: control period δ (s).
+        kp: K_p (N·m/rad), scalar or (n,); None: diag(1380, 750) on a two-link arm.
+        kd: K_d (N·m·s/rad), scalar or (n,); None: diag(60, 30) on a two-link arm.
+        name: label.
+    """
+
+    def __init__(
+        self,
+        model: Any,
+        delta: float,
+        *,
+        kp: Any = None,
+        kd: Any = None,
+        name: str = "pd-g",
+    ) -> None:
+        self.model = model
+        self.n = int(model.n)
+        self.delta = float(delta)
+        if not (np.isfinite(self.delta) and self.delta > 0):
+            raise ConfigError(f"delta (δ) must be > 0, got {delta}")
+        kp = _two_link_default("kp (K_p)", kp, self.n, (60.0 * 23.0, 30.0 * 25.0))
+        kd = _two_link_default("kd (K_d)", kd, self.n, (60.0, 30.0))
+        self.kp = _per_joint("kp (K_p)", kp, self.n)
+        self.kd = _per_joint("kd (K_d)", kd, self.n)
+        self.name = name
+        z = np.zeros(self.n)
+        self._diag = {"gravity": z, "error": z}
+
+    def reset(self, x0: np.ndarray, xd0: np.ndarray) -> None:
+        """No internal state."""
+
+    def step(
+        self,
+        k: int,
+        x: np.ndarray,
+        xd_k: np.ndarray,
+        xd_k1: np.ndarray,
+        qdd_k: np.ndarray | None = None,
+    ) -> np.ndarray:
+        """τ(k) = ĝ(q) − K_p e − K_d ė."""
+        n = self.n
+        q = x[:n]
+        e, ed = q - xd_k[:n], x[n:] - xd_k[n:]
+        g = self.model.gravity(q)
+        self._diag = {"gravity": g, "error": e}
+        return g - self.kp * e - self.kd * ed
+
+    def diagnostics(self) -> dict[str, Any]:
+        """ĝ(q) and e = q − q_d."""
+        return dict(self._diag)
+
+    def config(self) -> dict[str, Any]:
+        """Gains and model."""
+        return {"name": self.name, "kind": "pd_gravity", "delta": self.delta,
+                "kp": self.kp.tolist(), "kd": self.kd.tolist(), "model_source": self.model.source}

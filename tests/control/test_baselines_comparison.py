@@ -1,0 +1,53 @@
+"""Tests of the comparison harness (nfdi.sim.comparison) and the ``nfdi compare`` parser."""
+
+from __future__ import annotations
+
+import argparse
+import concurrent.futures as cf
+import json
+
+import pytest
+
+from nfdi.errors import ConfigError
+from nfdi.sim.comparison import CONTROLLERS, SEEDED, plan_runs, run_comparison
+
+
+def test_plan_runs_seeds_only_seeded_controllers():
+    """Seeded controllers run once per seed, the others once per experiment."""
+    specs = plan_runs((1, 2), 3)
+    per_exp = len(SEEDED) * 3 + len(CONTROLLERS) - len(SEEDED)
+    assert len(specs) == 2 * per_exp
+    assert len({s.key for s in specs}) == len(specs)
+    with pytest.raises(ConfigError, match="unknown controllers"):
+        plan_runs((1,), 1, ["nope"])
+
+
+def test_comparison_records_divergence_and_writes_as_it_goes(tmp_path):
+    """A diverging DNN is recorded with its time; files exist; a rerun skips finished runs."""
+    with cf.ThreadPoolExecutor(max_workers=2) as pool:
+        rep = run_comparison((1,), 2, tmp_path, controllers=["dnn", "ct-perturbed"],
+                             executor=pool, duration=1.0, figures=False, progress=False)
+    status = {r["key"]: r for r in rep["records"]}
+    assert status["exp1-dnn"]["status"] == "diverged"
+    assert 0 < status["exp1-dnn"]["diverged_at"] < 1.0
+    assert status["exp1-ct-perturbed-s1"]["status"] == "completed"
+    assert (tmp_path / "runs" / "exp1-ct-perturbed-s0.npz").exists()
+    doc = json.loads((tmp_path / "comparison.json").read_text())
+    assert doc["runs_done"] == 3
+    assert "diverged at t =" in (tmp_path / "comparison.md").read_text()
+    before = (tmp_path / "runs" / "exp1-dnn.json").stat().st_mtime_ns
+    run_comparison((1,), 2, tmp_path, controllers=["dnn", "ct-perturbed"],
+                   executor=cf.ThreadPoolExecutor(1), duration=1.0, figures=False,
+                   progress=False)
+    assert (tmp_path / "runs" / "exp1-dnn.json").stat().st_mtime_ns == before
+
+
+def test_compare_cli_parser_registers():
+    """``nfdi compare`` registers its options and handler."""
+    from nfdi.cli import compare
+
+    parser = argparse.ArgumentParser()
+    compare.register(parser.add_subparsers(dest="command"))
+    args = parser.parse_args(["compare", "--experiment", "2", "--seeds", "3", "--out", "x"])
+    assert (args.experiment, args.seeds, args.out) == ("2", 3, "x")
+    assert args.func is compare.run

@@ -8,6 +8,6 @@ from __future__ import annotations
 
 __version__ = "0.1.0"
 
-from nfdi.robot import Robot  # noqa: E402
+from nfdi.robot import Robot
 
 __all__ = ["Robot", "__version__"]

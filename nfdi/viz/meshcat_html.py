@@ -1,0 +1,373 @@
+"""Offline 3-D snapshots: one self-contained HTML file replaying a run in meshcat's viewer.
+
+``snapshot(result, "run.html")`` records, in this process (no meshcat server, zmq or port;
+see :mod:`nfdi.viz.recorder`), a scene of
+
+- the arm, animated over the run (joint transforms ``oMi`` at ``fps`` frames per second,
+  linearly interpolated between the Result's samples; a ``meshcat.animation.Animation``, its
+  tracks stored as binary arrays (:class:`PackedTrack`), that plays on load and loops),
+- the desired pose ``q_d(t)`` as a translucent green ghost arm (``ghost=True``) sharing the
+  arm's geometry (cloned in the browser, see :mod:`nfdi.viz.arm_scene`),
+- the end-effector paths, actual (orange) and desired (green) (``traces=True``),
+- a camera looking at the bounding box of everything the arm sweeps (perpendicular to the
+  plane of motion for planar arms),
+
+and writes it with meshcat's viewer JavaScript inlined: the file opens from disk in any
+browser with networking off and contains no external URL. Frames are thinned (the frame rate
+lowered) until the file fits ``max_bytes``; the returned :class:`Snapshot` reports the file's
+size, frame count and frame rate. Append ``#t=12.5`` to the file's URL to open it paused at
+12.5 s.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import meshcat
+import meshcat.geometry as mg
+import numpy as np
+import umsgpack
+from meshcat.animation import Animation, AnimationClip, AnimationTrack
+
+from nfdi.errors import ConfigError, ModelMismatchError, ShapeError
+from nfdi.viz.arm_scene import (
+    ArmNodes,
+    GhostStyle,
+    ghost_arm,
+    ghost_script,
+    joint_placements,
+    load_arm,
+)
+from nfdi.viz.framing import camera_pose, ground_grid, set_camera, world_points
+from nfdi.viz.recorder import RecordingWindow
+
+__all__ = [
+    "DEFAULT_MAX_BYTES",
+    "PackedTrack",
+    "Snapshot",
+    "robot_from_result",
+    "snapshot",
+    "snapshot_html",
+]
+
+#: Default size budget of a snapshot file (bytes).
+DEFAULT_MAX_BYTES = 20_000_000
+
+#: ``Result.meta`` keys that may hold the robot's source (``Robot.source``), in order.
+_SOURCE_KEYS = ("plant", "robot_source", "robot", "plant_source", "source")
+
+_ACTUAL_TRACE = 0xE67E22
+_DESIRED_TRACE = 0x22BB55
+_EXT_FLOAT32 = 0x17  # msgpack extension code of Float32Array in meshcat's viewer
+
+
+@dataclass(frozen=True)
+class Snapshot:
+    """What :func:`snapshot` wrote.
+
+    Attributes:
+        path: the HTML file.
+        bytes: its size in bytes.
+        frames: number of animation frames (1 for a still pose).
+        fps: frames per second of the animation (after thinning to the size budget).
+        duration: seconds of the run the animation covers.
+    """
+
+    path: Path
+    bytes: int
+    frames: int
+    fps: float
+    duration: float
+
+
+def robot_from_result(result: Any) -> Any:
+    """Rebuild the robot of a Result from the source stored in ``result.meta``.
+
+    Raises:
+        ConfigError: the Result carries no robot source.
+    """
+    from nfdi.robot import Robot
+
+    meta = getattr(result, "meta", None) or {}
+    for key in _SOURCE_KEYS:
+        src = meta.get(key)
+        if isinstance(src, dict) and "kind" in src:
+            return Robot.from_source(src)
+    raise ConfigError("the result's meta holds no robot source (looked for keys "
+                      + ", ".join(_SOURCE_KEYS) + "); pass robot=... explicitly")
+
+
+def _is_result(obj: Any) -> bool:
+    return hasattr(obj, "t") and hasattr(obj, "q")
+
+
+def _frames(result: Any, n: int, fps: float) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+    """Frame times (F,), q (F, n) and q_d (F, n) or None, interpolated from the Result."""
+    t = np.asarray(result.t, dtype=float).ravel()
+    q = np.asarray(result.q, dtype=float)
+    if q.ndim != 2 or q.shape != (t.size, n):
+        raise ShapeError(f"result.q has shape {q.shape}; expected ({t.size}, {n}) for "
+                         f"{t.size} samples of result.t and a robot with n = {n} joints")
+    if t.size < 1 or not np.all(np.isfinite(q)):
+        raise ConfigError("result.q is empty or not finite; nothing to render")
+    qd = getattr(result, "q_d", None)
+    if qd is not None:
+        qd = np.asarray(qd, dtype=float)
+        if qd.shape != q.shape:
+            raise ShapeError(f"result.q_d has shape {qd.shape}; expected {q.shape} like result.q")
+    duration = float(t[-1] - t[0]) if t.size > 1 else 0.0
+    count = math.floor(duration * fps + 1e-9) + 1
+    times = t[0] + np.arange(count) / fps
+
+    def interp(x: np.ndarray) -> np.ndarray:
+        if t.size == 1:
+            return np.repeat(x, count, axis=0)
+        return np.stack([np.interp(times, t, x[:, j]) for j in range(n)], axis=1)
+
+    return times, interp(q), (interp(qd) if qd is not None else None)
+
+
+def _ee_path(robot: Any, q: np.ndarray) -> np.ndarray:
+    """End-effector positions (3, K) along q (K, n)."""
+    model = robot.model
+    fid = model.getFrameId(robot.end_effector_frame)
+    frame = model.frames[fid]
+    oMi = joint_placements(robot, q)
+    if frame.parentJoint == 0:
+        pts = np.repeat(frame.placement.translation[None], len(q), axis=0)
+    else:
+        T = oMi[:, frame.parentJoint - 1]
+        pts = T[:, :3, :3] @ frame.placement.translation + T[:, :3, 3]
+    return pts.T.astype(np.float32)
+
+
+def _line(points: np.ndarray, color: int) -> mg.Line:
+    return mg.Line(mg.PointsGeometry(points), mg.LineBasicMaterial(color=color))
+
+
+def _build_scene(robot: Any, q_frames: np.ndarray, qd_frames: np.ndarray | None,
+                 q_trace: np.ndarray | None, qd_trace: np.ndarray | None,
+                 *, ghost: bool) -> tuple[RecordingWindow, meshcat.Visualizer, ArmNodes,
+                                          ArmNodes | None, np.ndarray, np.ndarray | None, str]:
+    window = RecordingWindow()
+    vis = meshcat.Visualizer(window=window)
+    vis["/Background"].set_property("top_color", [0.97, 0.97, 0.98])
+    vis["/Background"].set_property("bottom_color", [0.72, 0.78, 0.86])
+    arm = load_arm(vis["nfdi/robot"], robot)
+    ghost_nodes, script = None, ""
+    if ghost and qd_frames is not None:
+        ghost_nodes, pairs = ghost_arm(vis["nfdi/desired"], arm)
+        script = ghost_script(pairs, GhostStyle())
+    oMi = joint_placements(robot, q_frames)
+    oMi_d = joint_placements(robot, qd_frames) if ghost_nodes is not None else None
+    for j, path in enumerate(arm.joints):
+        vis[path].set_transform(oMi[0, j])
+    if ghost_nodes is not None:
+        for j, path in enumerate(ghost_nodes.joints):
+            vis[path].set_transform(oMi_d[0, j])
+    sample = np.unique(np.linspace(0, len(q_frames) - 1, min(len(q_frames), 60)).astype(int))
+    pts = [world_points(arm, oMi[sample])]
+    for key, qs, color in (("actual", q_trace, _ACTUAL_TRACE),
+                           ("desired", qd_trace, _DESIRED_TRACE)):
+        if qs is not None:
+            path = _ee_path(robot, qs)
+            vis[f"nfdi/traces/{key}"].set_object(_line(path, color))
+            pts.append(path.T.astype(float))
+    if oMi_d is not None:
+        pts.append(world_points(arm, oMi_d[sample]))
+    allpts = np.concatenate(pts)
+    vis["/Grid"].set_property("visible", False)
+    vis["nfdi/ground"].set_object(mg.LineSegments(mg.PointsGeometry(ground_grid(allpts)),
+                                                  mg.LineBasicMaterial(color=0x8A8F99)))
+    set_camera(vis, *camera_pose(allpts))
+    return window, vis, arm, ghost_nodes, oMi, oMi_d, script
+
+
+class PackedTrack(AnimationTrack):
+    """A meshcat AnimationTrack lowered as three.js ``times``/``values`` Float32Arrays.
+
+    three.js' ``KeyframeTrack`` JSON accepts flat ``times`` and ``values`` in place of the
+    ``keys`` list meshcat writes; as msgpack typed arrays they take 4 bytes a number and pack
+    instantly (meshcat's ``keys`` take ~10 bytes a number through pure-Python msgpack).
+    """
+
+    def lower(self) -> dict[str, Any]:
+        """The track's three.js JSON with binary arrays."""
+        return {
+            "name": "." + self.name,
+            "type": self.jstype,
+            "times": umsgpack.Ext(_EXT_FLOAT32, np.asarray(self.frames, np.float32).tobytes()),
+            "values": umsgpack.Ext(_EXT_FLOAT32, np.asarray(self.values, np.float32).tobytes()),
+        }
+
+
+def _animation(vis: meshcat.Visualizer, fps: float, nodes: list[tuple[ArmNodes, np.ndarray]]
+               ) -> Animation:
+    """A meshcat Animation with one clip per joint node: keyframe f holds oMi at frame f.
+
+    Positions and three.js (x, y, z, w) quaternions are computed for all frames at once and
+    stored as :class:`PackedTrack` s.
+    """
+    from scipy.spatial.transform import Rotation
+
+    anim = Animation(default_framerate=fps)
+    for arm, oMi in nodes:
+        frames = np.arange(oMi.shape[0], dtype=np.float32)
+        for j, path in enumerate(arm.joints):
+            T = oMi[:, j]
+            quat = Rotation.from_matrix(T[:, :3, :3]).as_quat()  # (x, y, z, w), like three.js
+            clip = AnimationClip(fps=fps)
+            clip.tracks["position"] = PackedTrack("position", "vector3", frames,
+                                                  T[:, :3, 3].ravel())
+            clip.tracks["quaternion"] = PackedTrack("quaternion", "quaternion", frames,
+                                                    quat.ravel())
+            anim.clips[vis[path].path] = clip
+    return anim
+
+
+def snapshot_html(
+    result_or_robot: Any,
+    *,
+    robot: Any = None,
+    q: np.ndarray | None = None,
+    fps: float = 30.0,
+    ghost: bool = True,
+    traces: bool = True,
+    max_bytes: int = DEFAULT_MAX_BYTES,
+    loop: bool = True,
+    title: str | None = None,
+) -> tuple[str, int, float, float]:
+    """The snapshot page as text; see :func:`snapshot`. Returns (html, frames, fps, duration)."""
+    if not (isinstance(fps, (int, float)) and math.isfinite(fps) and fps > 0):
+        raise ConfigError(f"fps must be a positive number of frames per second, got {fps!r}")
+    if not (isinstance(max_bytes, (int, float)) and max_bytes > 0):
+        raise ConfigError(f"max_bytes must be a positive size in bytes, got {max_bytes!r}")
+    if _is_result(result_or_robot):
+        result = result_or_robot
+        robot = robot if robot is not None else robot_from_result(result)
+    else:
+        result = None
+        robot = robot if robot is not None else result_or_robot
+        if not hasattr(robot, "visual_geometry"):
+            raise ConfigError("snapshot() needs a Result (with t, q, q_d, meta) or a Robot; got "
+                              f"{type(result_or_robot).__name__}")
+    n = robot.model.nq
+    if result is not None:
+        if np.asarray(result.q).shape[-1:] != (n,):
+            raise ModelMismatchError(
+                f"result.q has {np.asarray(result.q).shape[-1]} joints; robot '{robot.name}' "
+                f"has {n}")
+        times, q_frames, qd_frames = _frames(result, n, float(fps))
+        q_trace = np.asarray(result.q, dtype=float) if traces else None
+        qd_raw = getattr(result, "q_d", None)
+        qd_trace = np.asarray(qd_raw, dtype=float) if traces and qd_raw is not None else None
+        duration = float(times[-1] - times[0]) if len(times) > 1 else 0.0
+    else:
+        pose = np.zeros(n) if q is None else np.asarray(q, dtype=float).reshape(-1)
+        if pose.shape != (n,):
+            raise ShapeError(f"q has shape {np.asarray(q).shape}; expected ({n},) for robot "
+                             f"'{robot.name}'")
+        q_frames, qd_frames, q_trace, qd_trace, duration = pose[None], None, None, None, 0.0
+    name = title or f"nfdi — {robot.name}"
+    caption = f"{name}   {duration:.1f} s"
+    if ghost and qd_frames is not None:
+        caption += "   solid: actual, green ghost: desired"
+    if q_trace is not None:
+        caption += "   lines: end-effector path (orange actual, green desired)"
+
+    window, vis, arm, ghost_nodes, oMi, oMi_d, script = _build_scene(
+        robot, q_frames, qd_frames, q_trace, qd_trace, ghost=ghost)
+    static = window.html(title=name, caption=caption, after_scene=script)
+    static_bytes = len(static.encode("utf-8"))
+    frames = len(q_frames)
+    if frames == 1:
+        if static_bytes > max_bytes:
+            raise ConfigError(f"the scene alone is {static_bytes} bytes, over max_bytes = "
+                              f"{int(max_bytes)}; raise max_bytes")
+        return static, 1, float(fps), duration
+
+    def page_with(rate: float, nodes: list[tuple[ArmNodes, np.ndarray]]) -> str:
+        vis.set_animation(_animation(vis, rate, nodes), play=True,
+                          repetitions=math.inf if loop else 1)
+        return window.html(title=name, caption=caption, after_scene=script)
+
+    def fitting_rate(per_frame: float) -> float:
+        fit = int((max_bytes - static_bytes) / per_frame * 0.97)
+        return (fit - 1) / duration if fit >= 2 else 0.5 / max(duration, 1e-9)
+
+    rate = float(fps)
+    nodes = [(arm, oMi)] + ([(ghost_nodes, oMi_d)] if ghost_nodes is not None else [])
+    probe = 120
+    if frames > 2 * probe:  # long run: price a frame on a short prefix before building all
+        short = page_with(rate, [(a, T[:probe]) for a, T in nodes])
+        per_frame = (len(short.encode("utf-8")) - static_bytes) / probe
+        if static_bytes + per_frame * frames > max_bytes:
+            rate = min(rate, fitting_rate(per_frame))  # (fitting_rate keeps a 3 % margin)
+    size = static_bytes
+    for _ in range(8):
+        if rate != fps:
+            _, q_frames, qd_frames = _frames(result, n, rate)
+            oMi = joint_placements(robot, q_frames)
+            oMi_d = joint_placements(robot, qd_frames) if ghost_nodes is not None else None
+            nodes = [(arm, oMi)] + ([(ghost_nodes, oMi_d)] if ghost_nodes is not None else [])
+        count = len(q_frames)
+        if count < 2:
+            raise ConfigError(
+                f"a {duration:.1f} s animation does not fit max_bytes = {int(max_bytes)}: the "
+                f"scene alone is {static_bytes} bytes; raise max_bytes or pass traces=False")
+        page = page_with(rate, nodes)
+        size = len(page.encode("utf-8"))
+        if size <= max_bytes:
+            return page, count, rate, duration
+        rate = min(rate * 0.99, fitting_rate((size - static_bytes) / count))
+    raise ConfigError(f"cannot fit the animation into max_bytes = {int(max_bytes)} "
+                      f"(last try {size} bytes)")
+
+
+def snapshot(
+    result_or_robot: Any,
+    path: str | Path,
+    *,
+    robot: Any = None,
+    q: np.ndarray | None = None,
+    fps: float = 30.0,
+    ghost: bool = True,
+    traces: bool = True,
+    max_bytes: int = DEFAULT_MAX_BYTES,
+    loop: bool = True,
+    title: str | None = None,
+) -> Snapshot:
+    """Write a self-contained offline HTML snapshot of a run (or of a robot at one pose).
+
+    Args:
+        result_or_robot: a Result (``t`` (K+1,), ``q`` and ``q_d`` (K+1, n), ``meta`` with
+            the robot's source) or a Robot (drawn still at ``q``).
+        path: the HTML file to write.
+        robot: the robot to draw (default: rebuilt from ``result.meta`` with
+            ``Robot.from_source``).
+        q: the pose (n,) when drawing a Robot (default: zeros).
+        fps: animation frames per second before thinning to the budget.
+        ghost: draw the desired pose ``q_d`` as a translucent arm.
+        traces: draw the actual and desired end-effector paths.
+        max_bytes: size budget of the file; frames are thinned to fit it.
+        loop: replay the animation forever (else once).
+        title: page title (default ``"nfdi — <robot name>"``).
+
+    Returns:
+        The file's path, size in bytes, frame count, frame rate and covered duration.
+
+    Raises:
+        UrdfError: a mesh path escapes the URDF's directory and package directories.
+        ConfigError: bad fps/max_bytes, no robot source, or the scene alone exceeds the budget.
+        ShapeError: arrays of the wrong shape.
+    """
+    page, frames, rate, duration = snapshot_html(
+        result_or_robot, robot=robot, q=q, fps=fps, ghost=ghost, traces=traces,
+        max_bytes=max_bytes, loop=loop, title=title)
+    out = Path(path)
+    data = page.encode("utf-8")
+    out.write_bytes(data)
+    return Snapshot(path=out, bytes=len(data), frames=frames, fps=rate, duration=duration)

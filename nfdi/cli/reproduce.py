@@ -128,9 +128,6 @@ def run(args: argparse.Namespace) -> int:
             if run_name in results:
                 fig = paper_figure({"DNF": results[run_name]}, window, title=title)
                 save_figure(fig, out / stem)
-                import matplotlib.pyplot as plt
-
-                plt.close(fig)
         print(f"figures and results written to {out}/", file=sys.stderr)
     if getattr(args, "html", None) and results:
         from nfdi.cli.snapshot import write_html

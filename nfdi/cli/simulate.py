@@ -1,0 +1,174 @@
+"""``nfdi simulate`` — one closed-loop run on any URDF arm, with any nfdi controller.
+
+    nfdi simulate --robot panda --controller dnf --duration 5 --out run/ --html run/run.html
+
+ROBOT is ``two_link``, an example-robot-data name or a URDF path. The reference is a smooth
+sinusoid about the middle of the joint range (``--reference sine``; ``paper`` for the paper's
+two-link reference), the arm starts ``--initial-offset`` rad away from it at rest, the plant
+is integrated with RK4 at ``--plant-step`` and saturated at its URDF effort limits (unless
+``--no-saturate``). Writes ``result.npz``, ``metrics.json``, the tracking-error and torque
+figures (PNG and PDF) and, with ``--html``, an offline 3-D replay.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from nfdi.errors import ConfigError
+
+__all__ = ["CONTROLLERS", "build_controller", "build_reference", "register", "run"]
+
+CONTROLLERS = ("dnf", "dnn", "ct", "pd", "slotine-li")
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``simulate`` sub-command."""
+    from nfdi.cli.snapshot import add_html_arguments
+
+    p = sub.add_parser("simulate", help="simulate one controller on any URDF arm",
+                       description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--robot", default="two_link",
+                   help="two_link (default), an example-robot-data name, or a URDF path")
+    p.add_argument("--package-dir", action="append", default=None,
+                   help="where package:// mesh paths resolve (repeatable)")
+    p.add_argument("--controller", choices=CONTROLLERS, default="dnf",
+                   help="dnf (default), dnn (Ge–Lee–Harris), ct (computed torque), pd "
+                   "(PD + gravity), slotine-li")
+    p.add_argument("--model", choices=("perturbed", "nominal", "exact"), default="perturbed",
+                   help="what the model-based controllers know: the robot with inertial "
+                   "parameters perturbed by --fraction (default), or the exact robot")
+    p.add_argument("--priors", choices=("physical", "rule"), default="physical",
+                   help="DNF priors: consequents of the perturbed robot (default) or the "
+                   "paper's 0–50 %% perturbation of every consequent")
+    p.add_argument("--fraction", type=float, default=0.5, help="perturbation (default 0.5)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the perturbation")
+    p.add_argument("--reference", choices=("sine", "paper"), default="sine",
+                   help="sine about the middle of the joint range (default) or the paper's")
+    p.add_argument("--amplitude", type=float, default=0.3, help="sine amplitude [rad]")
+    p.add_argument("--frequency", type=float, default=1.0, help="sine frequency [rad/s]")
+    p.add_argument("--initial-offset", type=float, default=0.1,
+                   help="initial position error on every joint [rad] (default 0.1)")
+    p.add_argument("--duration", type=float, default=5.0, help="simulated seconds (default 5)")
+    p.add_argument("--delta", type=float, default=None,
+                   help="control period δ [s] (default 0.02 for two_link, 0.005 otherwise)")
+    p.add_argument("--plant-step", type=float, default=0.001, help="RK4 step [s] (0.001)")
+    p.add_argument("--no-saturate", action="store_true", help="no torque saturation")
+    p.add_argument("--velocity-limit", type=float, default=None,
+                   help="velocity bound [rad/s] for arms whose URDF gives none")
+    p.add_argument("--out", default="nfdi-simulate", help="output directory")
+    p.add_argument("--no-figures", action="store_true", help="skip the figures")
+    add_html_arguments(p)
+    p.set_defaults(func=run)
+
+
+def build_reference(kind: str, robot: Any, amplitude: float, frequency: float) -> Any:
+    """The reference of ``--reference``: the paper's, or a sine about the range's middle."""
+    from nfdi.sim.reference import PaperReference, SinusoidReference
+
+    if kind == "paper":
+        if robot.n != 2:
+            raise ConfigError(f"--reference paper is for two-joint arms; '{robot.name}' has "
+                              f"{robot.n} joints")
+        return PaperReference()
+    lo, hi = robot.position_lower, robot.position_upper
+    mid = np.where(np.isfinite(lo + hi), 0.5 * (lo + hi), 0.0)
+    half = np.where(np.isfinite(hi - lo), 0.5 * (hi - lo), np.inf)
+    amp = np.minimum(amplitude, 0.8 * half)
+    # a different phase per joint, so the joints do not move in lockstep
+    phases = np.linspace(0.0, np.pi / 2, robot.n)
+    return SinusoidReference(amp, np.full(robot.n, frequency), phases=phases, offsets=mid)
+
+
+def build_controller(name: str, robot: Any, delta: float, args: argparse.Namespace) -> Any:
+    """The controller of ``--controller`` for ``robot`` at period δ."""
+    import nfdi.control.baselines as bl
+
+    known = {"perturbed": robot.perturbed(args.fraction, args.seed), "nominal": robot,
+             "exact": robot}[args.model]
+    if name == "dnf":
+        from nfdi.control import DNFController, DNFGains
+        from nfdi.fuzzy import StateBox, extract_sector_model
+
+        box = StateBox.from_robot(robot, velocity=args.velocity_limit)
+        model = extract_sector_model(robot, box, delta=delta, samples=2048, seed=args.seed)
+        print(model, file=sys.stderr)
+        if args.model == "exact":
+            priors = model.exact_priors()
+        elif args.priors == "rule":
+            priors = model.rule_priors(args.fraction, args.seed)
+        else:
+            priors = model.physical_priors(args.fraction, args.seed)
+        if robot.source.get("shipped") == "two_link" and delta == 0.02:
+            gains = DNFGains.tuned()
+        else:
+            gains = DNFGains(lam=10.0, r0=0.95)
+        return DNFController(model, priors, gains)
+    if name == "dnn":
+        if robot.n == 2:
+            return bl.DNNController.two_link(delta)
+        vmax = robot.require_velocity_limits() if args.velocity_limit is None else \
+            np.full(robot.n, args.velocity_limit)
+        return bl.DNNController.for_box(delta, robot.position_lower, robot.position_upper,
+                                        -vmax, vmax)
+    if name == "ct":
+        return bl.ComputedTorqueController(known, delta, model_label=args.model)
+    if name == "pd":
+        return bl.PDGravityController(known, delta, kp=None if robot.n == 2 else 400.0,
+                                      kd=None if robot.n == 2 else 40.0)
+    if name == "slotine-li":
+        pi0 = known.inertial_parameters()
+        kw: dict[str, Any] = {} if robot.n == 2 else {"kd": 20.0, "gamma": 0.01}
+        return bl.SlotineLiController(robot, delta, pi0, prior_label=args.model, **kw)
+    raise ConfigError(f"unknown controller {name!r}; choose from {', '.join(CONTROLLERS)}")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Build robot, controller and scenario; simulate; write result, metrics, figures."""
+    from nfdi.cli._robot_arg import resolve_robot
+    from nfdi.errors import DivergenceError
+    from nfdi.sim import Scenario, simulate
+    from nfdi.sim.metrics import compute_metrics
+
+    robot = resolve_robot(args.robot, package_dirs=args.package_dir)
+    delta = args.delta or (0.02 if robot.n == 2 else 0.005)
+    reference = build_reference(args.reference, robot, args.amplitude, args.frequency)
+    q0, v0, _ = reference(0.0)
+    q0 = np.clip(q0 + args.initial_offset, robot.position_lower, robot.position_upper)
+    scenario = Scenario(duration=args.duration, delta=delta, plant_step=args.plant_step,
+                        x0=np.concatenate([q0, v0]), reference=reference,
+                        saturate=not args.no_saturate, seed=args.seed,
+                        name=f"simulate-{robot.name}-{args.controller}")
+    controller = build_controller(args.controller, robot, delta, args)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    status = 0
+    try:
+        result = simulate(robot, controller, scenario)
+        metrics = compute_metrics(result, scenario)
+    except DivergenceError as exc:
+        print(f"nfdi simulate: {exc}", file=sys.stderr)
+        result, status = exc.partial_result, 1
+        metrics = {"status": "diverged", "message": str(exc)}
+    result.save(out / "result.npz")
+    (out / "metrics.json").write_text(json.dumps(metrics, indent=1, default=float))
+    if not args.no_figures:
+        from nfdi.viz.plots import paper_figure, save_figure, torque_figure
+
+        for stem, fig in (("errors", paper_figure(result, "all")),
+                          ("torques", torque_figure(result))):
+            save_figure(fig, out / stem)
+    if args.html:
+        from nfdi.cli.snapshot import write_html
+
+        write_html(result, args, robot=robot)
+    if status == 0:
+        rms = metrics["windows"]["all"]["rms"]
+        print(f"{robot.name} / {controller.name}: RMS error per joint [rad] "
+              + ", ".join(f"{v:.3g}" for v in rms) + f"; results in {out}/")
+    return status

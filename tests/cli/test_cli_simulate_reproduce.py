@@ -1,0 +1,54 @@
+"""The `nfdi simulate` and `nfdi reproduce` sub-commands write what they promise."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from nfdi.cli import main
+from nfdi.sim import Result
+
+
+@pytest.mark.parametrize("controller", ["dnf", "ct", "pd", "slotine-li", "dnn"])
+def test_simulate_two_link_every_controller(tmp_path, controller):
+    """Each controller runs 1 s on the shipped arm; result, metrics and figures are written."""
+    out = tmp_path / controller
+    rc = main(["simulate", "--robot", "two_link", "--controller", controller, "--duration", "1",
+               "--out", str(out)])
+    assert rc == 0
+    result = Result.load(out / "result.npz")
+    assert result.q.shape == (51, 2)
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["status"] == "completed"
+    assert (out / "errors.png").stat().st_size > 0 and (out / "torques.pdf").exists()
+
+
+def test_simulate_ur5_dnf_with_html(tmp_path):
+    """DNF on UR5 (additive rules, physical priors) for 0.5 s, with an HTML snapshot."""
+    html = tmp_path / "ur5.html"
+    rc = main(["simulate", "--robot", "ur5", "--controller", "dnf", "--duration", "0.5",
+               "--out", str(tmp_path), "--no-figures", "--html", str(html)])
+    assert rc == 0
+    assert html.stat().st_size > 100_000
+    assert Result.load(tmp_path / "result.npz").meta["plant_name"] == "ur5"
+
+
+def test_simulate_reference_paper_needs_two_joints(tmp_path, capsys):
+    """--reference paper on a 6-joint arm is a clear error, exit code 2."""
+    rc = main(["simulate", "--robot", "ur5", "--reference", "paper", "--out", str(tmp_path)])
+    assert rc == 2
+    assert "two-joint arms" in capsys.readouterr().err
+
+
+def test_reproduce_experiment_one(tmp_path):
+    """`nfdi reproduce --experiment 1` writes both runs, metrics, summary and Figs. 1-2."""
+    rc = main(["reproduce", "--experiment", "1", "--out", str(tmp_path)])
+    assert rc == 0
+    metrics = json.loads((tmp_path / "metrics.json").read_text())
+    assert set(metrics) == {"exp1", "exp1_saturated"}
+    last, first = (metrics["exp1"]["windows"][w]["rms"] for w in ("last_10s", "first_40s"))
+    assert all(a < 0.5 * b for a, b in zip(last, first, strict=True))  # converges
+    for stem in ("fig1_exp1_first40", "fig2_exp1_last10"):
+        assert (tmp_path / f"{stem}.png").exists() and (tmp_path / f"{stem}.pdf").exists()
+    assert "exp1_saturated" in (tmp_path / "summary.md").read_text()

@@ -22,8 +22,27 @@ def test_every_subpackage_is_listed():
     assert found - listed == set()
 
 
-def test_shipped_robot_is_package_data():
-    """The two-link URDF is reachable through importlib.resources (works after pip install)."""
-    from importlib.resources import files
+def test_shipped_robot_is_package_data(tmp_path):
+    """Outside the source tree, the installed nfdi has the two-link URDF as nfdi.robots data."""
+    import os
+    import subprocess
 
-    assert (files("nfdi.robots") / "two_link" / "two_link.urdf").is_file()
+    code = ("import importlib.util, sys\n"
+            "if importlib.util.find_spec('nfdi') is None: sys.exit(3)\n"
+            "from importlib.resources import files\n"
+            "import nfdi\n"
+            "print((files('nfdi.robots') / 'two_link' / 'two_link.urdf').is_file(), "
+            "nfdi.Robot.two_link().n)\n")
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    proc = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, env=env,
+                          capture_output=True, text=True)
+    if proc.returncode == 3:
+        pytest.skip("nfdi is not installed (tests run from the source tree)")
+    assert proc.stdout.split() == ["True", "2"], proc.stderr
+
+
+def test_two_link_loads_from_shipped_path():
+    """Robot.two_link() finds its URDF however nfdi was installed."""
+    from nfdi.robot import shipped_robot_path
+
+    assert shipped_robot_path("two_link").name == "two_link.urdf"

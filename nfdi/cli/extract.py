@@ -26,7 +26,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--delta", type=float, default=0.02,
                    help="control period δ in s (default 0.02)")
     p.add_argument("--seed", type=int, default=0, help="sampling seed (default 0)")
-    p.add_argument("--velocity", type=float, default=None,
+    p.add_argument("--velocity-limit", "--velocity", dest="velocity", type=float, default=None,
                    help="velocity bound v̄ (rad/s) for every joint, overriding the URDF "
                    "(needed when the URDF has no velocity limits)")
     p.add_argument("--package-dir", action="append", default=None,
@@ -41,7 +41,8 @@ def run(args: argparse.Namespace) -> int:
     from nfdi.fuzzy import StateBox, extract_sector_model
 
     robot = resolve_robot(args.robot, package_dirs=args.package_dir)
-    box = StateBox.from_robot(robot, velocity=args.velocity) if args.velocity else None
+    box = StateBox.from_robot(robot, velocity=args.velocity) if args.velocity is not None \
+        else None
     model = extract_sector_model(robot, box, delta=args.delta, samples=args.samples,
                                  seed=args.seed, structure=args.structure,
                                  premises=args.premises)

@@ -64,7 +64,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--out", default="nfdi-results",
                    help="output directory (default: ./nfdi-results)")
     p.add_argument("--no-figures", action="store_true", help="skip the figures")
-    add_html_arguments(p)
+    add_html_arguments(p)  # snapshots the first run of the selection (exp1, or exp2 with -e 2)
     p.set_defaults(func=run)
 
 

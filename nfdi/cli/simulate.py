@@ -37,12 +37,16 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="two_link (default), an example-robot-data name, or a URDF path")
     p.add_argument("--package-dir", action="append", default=None,
                    help="where package:// mesh paths resolve (repeatable)")
+    p.add_argument("--locked-joints", default=None,
+                   help="comma-separated joints to lock (e.g. a gripper's); default: none, or "
+                   "the fingers of the known arms with grippers (panda)")
     p.add_argument("--controller", choices=CONTROLLERS, default="dnf",
                    help="dnf (default), dnn (Ge–Lee–Harris), ct (computed torque), pd "
                    "(PD + gravity), slotine-li")
-    p.add_argument("--model", choices=("perturbed", "nominal", "exact"), default="perturbed",
-                   help="what the model-based controllers know: the robot with inertial "
-                   "parameters perturbed by --fraction (default), or the exact robot")
+    p.add_argument("--model", choices=("perturbed", "exact"), default="perturbed",
+                   help="what the model-based controllers (dnf, ct, pd, slotine-li) know: the "
+                   "robot with inertial parameters perturbed by --fraction (default; for dnf "
+                   "the priors of --priors), or the exact robot (dnf: exact priors)")
     p.add_argument("--priors", choices=("physical", "rule"), default="physical",
                    help="DNF priors: consequents of the perturbed robot (default) or the "
                    "paper's 0–50 %% perturbation of every consequent")
@@ -56,7 +60,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="initial position error on every joint [rad] (default 0.1)")
     p.add_argument("--duration", type=float, default=5.0, help="simulated seconds (default 5)")
     p.add_argument("--delta", type=float, default=None,
-                   help="control period δ [s] (default 0.02 for two_link, 0.005 otherwise)")
+                   help="control period δ [s] (default 0.02 for two-joint arms, 0.005 otherwise)")
     p.add_argument("--plant-step", type=float, default=0.001, help="RK4 step [s] (0.001)")
     p.add_argument("--no-saturate", action="store_true", help="no torque saturation")
     p.add_argument("--velocity-limit", type=float, default=None,
@@ -89,8 +93,7 @@ def build_controller(name: str, robot: Any, delta: float, args: argparse.Namespa
     """The controller of ``--controller`` for ``robot`` at period δ."""
     import nfdi.control.baselines as bl
 
-    known = {"perturbed": robot.perturbed(args.fraction, args.seed), "nominal": robot,
-             "exact": robot}[args.model]
+    known = robot.perturbed(args.fraction, args.seed) if args.model == "perturbed" else robot
     if name == "dnf":
         from nfdi.control import DNFController, DNFGains
         from nfdi.fuzzy import StateBox, extract_sector_model
@@ -135,7 +138,9 @@ def run(args: argparse.Namespace) -> int:
     from nfdi.sim import Scenario, simulate
     from nfdi.sim.metrics import compute_metrics
 
-    robot = resolve_robot(args.robot, package_dirs=args.package_dir)
+    locked = None if args.locked_joints is None else [
+        j for j in args.locked_joints.split(",") if j]
+    robot = resolve_robot(args.robot, package_dirs=args.package_dir, locked_joints=locked)
     delta = args.delta or (0.02 if robot.n == 2 else 0.005)
     reference = build_reference(args.reference, robot, args.amplitude, args.frequency)
     q0, v0, _ = reference(0.0)

@@ -30,30 +30,12 @@ from typing import Any
 import numpy as np
 
 from nfdi.control.base import Controller
-from nfdi.errors import ConfigError, ModelMismatchError, ShapeError
+from nfdi.control.baselines._params import per_joint, two_link_default
+from nfdi.errors import ConfigError, ModelMismatchError
 
 __all__ = ["CT_DIAGNOSTIC_KEYS", "ComputedTorqueController", "DiscreteComputedTorqueController"]
 
 CT_DIAGNOSTIC_KEYS = ("a_cmd", "error")
-
-
-def _two_link_default(name: str, value: Any, n: int, default2: tuple[float, ...]) -> Any:
-    """``value``, or the shipped two-link arm's default when it is None and n = 2."""
-    if value is not None:
-        return value
-    if n == 2:
-        return default2
-    raise ConfigError(f"{name} has a default for the two-link arm only (n = 2); give it for "
-                      f"this arm (n = {n}): a scalar or {n} values")
-
-
-def _per_joint(name: str, value: Any, n: int, lo: float = 0.0, hi: float = np.inf) -> np.ndarray:
-    arr = np.atleast_1d(np.asarray(value, dtype=float))
-    if arr.ndim != 1 or arr.size not in (1, n):
-        raise ShapeError(f"{name} must be a scalar or {n} values, got shape {arr.shape}")
-    if not np.all(np.isfinite(arr)) or np.any(arr <= lo) or np.any(arr >= hi):
-        raise ConfigError(f"{name} must lie in ({lo}, {hi}), got {arr.tolist()}")
-    return np.broadcast_to(arr, (n,)).astype(float)
 
 
 class _ModelBased(Controller):
@@ -106,8 +88,8 @@ class ComputedTorqueController(_ModelBased):
         model_label: str = "",
     ) -> None:
         super().__init__(model, delta, name, model_label)
-        self.kp = _per_joint("kp (K_p)", kp, self.n)
-        self.kv = _per_joint("kv (K_v)", kv, self.n)
+        self.kp = per_joint("kp (K_p)", kp, self.n)
+        self.kv = per_joint("kv (K_v)", kv, self.n)
 
     def step(
         self,
@@ -155,9 +137,9 @@ class DiscreteComputedTorqueController(_ModelBased):
         model_label: str = "",
     ) -> None:
         super().__init__(model, delta, name, model_label)
-        lam = _two_link_default("lam (Λ)", lam, self.n, (23.0, 25.0))
-        self.lam = _per_joint("lam (Λ)", lam, self.n)
-        self.r = _per_joint("r", r, self.n, 0.0, 1.0)
+        lam = two_link_default("lam (Λ)", lam, self.n, (23.0, 25.0))
+        self.lam = per_joint("lam (Λ)", lam, self.n)
+        self.r = per_joint("r", r, self.n, 0.0, 1.0)
         if not (np.isfinite(a) and a > 0):
             raise ConfigError(f"a (a(k)) must be > 0, got {a}")
         self.a = float(a)

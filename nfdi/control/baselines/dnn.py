@@ -32,6 +32,7 @@ from typing import Any
 import numpy as np
 
 from nfdi.control.base import Controller
+from nfdi.control.baselines._params import per_joint
 from nfdi.control.baselines._rbf import RBFLayer
 from nfdi.errors import ConfigError, ShapeError
 
@@ -42,15 +43,6 @@ DNN_DIAGNOSTIC_KEYS = ("r_f", "u_nn", "u_fb", "u_robust", "D_hat_norm", "C_hat_n
 
 #: The paper's learning rates (eq. (34)).
 PAPER_GAMMAS = {"gamma_D": 13.0, "gamma_C": 12.0, "gamma_G": 25.0}
-
-
-def _per_joint(name: str, value: Any, n: int, positive: bool = True) -> np.ndarray:
-    arr = np.atleast_1d(np.asarray(value, dtype=float))
-    if arr.ndim != 1 or arr.size not in (1, n):
-        raise ShapeError(f"{name} must be a scalar or {n} values, got shape {arr.shape}")
-    if not np.all(np.isfinite(arr)) or (positive and np.any(arr <= 0)):
-        raise ConfigError(f"{name} must be finite and > 0, got {arr.tolist()}")
-    return np.broadcast_to(arr, (n,)).astype(float)
 
 
 class DNNController(Controller):
@@ -93,9 +85,9 @@ class DNNController(Controller):
             raise ShapeError(f"layer_q must take q ({self.n}) and layer_qv x ({2 * self.n}); "
                              f"got dims {layer_q.dim}, {layer_qv.dim}")
         self.layer_q, self.layer_qv = layer_q, layer_qv
-        self.lam = _per_joint("lam (Λ)", lam, self.n)
-        self.K = _per_joint("K", K, self.n)
-        self.k_s = _per_joint("k_s", k_s, self.n, positive=False)
+        self.lam = per_joint("lam (Λ)", lam, self.n)
+        self.K = per_joint("K", K, self.n)
+        self.k_s = per_joint("k_s", k_s, self.n, lo=-np.inf)
         if np.any(self.k_s < 0):
             raise ConfigError(f"k_s must be ≥ 0, got {self.k_s.tolist()}")
         if not (np.isfinite(eps) and eps > 0):

@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 from nfdi.control.base import Controller
-from nfdi.control.baselines.computed_torque import _per_joint, _two_link_default
+from nfdi.control.baselines._params import per_joint, two_link_default
 from nfdi.errors import ConfigError
 
 __all__ = ["PD_DIAGNOSTIC_KEYS", "PDGravityController"]
@@ -46,10 +46,10 @@ class PDGravityController(Controller):
         self.delta = float(delta)
         if not (np.isfinite(self.delta) and self.delta > 0):
             raise ConfigError(f"delta (δ) must be > 0, got {delta}")
-        kp = _two_link_default("kp (K_p)", kp, self.n, (60.0 * 23.0, 30.0 * 25.0))
-        kd = _two_link_default("kd (K_d)", kd, self.n, (60.0, 30.0))
-        self.kp = _per_joint("kp (K_p)", kp, self.n)
-        self.kd = _per_joint("kd (K_d)", kd, self.n)
+        kp = two_link_default("kp (K_p)", kp, self.n, (60.0 * 23.0, 30.0 * 25.0))
+        kd = two_link_default("kd (K_d)", kd, self.n, (60.0, 30.0))
+        self.kp = per_joint("kp (K_p)", kp, self.n)
+        self.kd = per_joint("kd (K_d)", kd, self.n)
         self.name = name
         z = np.zeros(self.n)
         self._diag = {"gravity": z, "error": z}

@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from nfdi.control.base import Controller
-from nfdi.control.baselines.computed_torque import _per_joint, _two_link_default
+from nfdi.control.baselines._params import per_joint, two_link_default
 from nfdi.errors import ConfigError, ShapeError
 
 __all__ = ["SL_DIAGNOSTIC_KEYS", "SlotineLiController"]
@@ -67,9 +67,9 @@ class SlotineLiController(Controller):
         if not np.all(np.isfinite(p)):
             raise ConfigError("pi0 (π̂(0)) must be finite")
         self.pi0 = p.copy()
-        self.lam = _per_joint("lam (Λ)", lam, self.n)
-        kd = _two_link_default("kd (K_D)", kd, self.n, (60.0, 30.0))
-        self.kd = _per_joint("kd (K_D)", kd, self.n)
+        self.lam = per_joint("lam (Λ)", lam, self.n)
+        kd = two_link_default("kd (K_D)", kd, self.n, (60.0, 30.0))
+        self.kd = per_joint("kd (K_D)", kd, self.n)
         g = np.atleast_1d(np.asarray(gamma, dtype=float))
         if g.ndim != 1 or g.size not in (1, 10 * self.n):
             raise ShapeError(f"gamma (Γ) must be a scalar or {10 * self.n} values, got {g.shape}")

@@ -527,6 +527,8 @@ class Robot:
         f = float(fraction)
         if not (0.0 <= f < 1.0):
             raise ConfigError(f"perturbation fraction must be in [0, 1), got {fraction}")
+        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+            raise ConfigError(f"perturbation seed must be an integer ≥ 0, got {seed!r}")
         rng = np.random.default_rng(seed)
         new: dict[int, pin.Inertia] = {}
         for j in range(1, self.n + 1):

@@ -277,3 +277,11 @@ def test_package_import_and_cli_help():
     out = subprocess.run([sys.executable, "-m", "nfdi", "--help"], capture_output=True,
                          text=True, check=True).stdout
     assert "info" in out
+
+
+def test_perturbed_rejects_bad_seed_and_fraction(two_link):
+    """A negative seed or a fraction outside [0, 1) is a ConfigError."""
+    with pytest.raises(ConfigError, match="seed must be an integer ≥ 0"):
+        two_link.perturbed(0.5, -1)
+    with pytest.raises(ConfigError, match=r"fraction must be in \[0, 1\)"):
+        two_link.perturbed(1.5, 0)

@@ -17,6 +17,11 @@ def resolve_robot(
 ) -> Robot:
     """``two_link`` → the shipped arm; an existing path → that URDF; else example-robot-data."""
     if spec == "two_link":
+        if locked_joints:
+            from nfdi.errors import ConfigError
+
+            raise ConfigError(f"the shipped two_link arm has no joints to lock (asked to lock "
+                              f"{list(locked_joints)}); its joints are joint1, joint2")
         return Robot.two_link()
     if spec.endswith(".urdf") or Path(spec).exists():
         return Robot.from_urdf(spec, package_dirs=package_dirs, locked_joints=locked_joints)

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from nfdi.cli._types import positive_float, positive_int
+
 __all__ = ["register"]
 
 
@@ -20,14 +22,14 @@ def register(sub: argparse._SubParsersAction) -> None:
         "skips them).")
     p.add_argument("--experiment", choices=("1", "2", "all"), default="all",
                    help="paper experiment 1, 2 or all (default)")
-    p.add_argument("--seeds", type=int, default=5,
+    p.add_argument("--seeds", type=positive_int, default=5,
                    help="prior seeds 0..K-1 for the seeded controllers (default 5)")
     p.add_argument("--out", default="comparison", help="output directory (default ./comparison)")
-    p.add_argument("--workers", type=int, default=2,
+    p.add_argument("--workers", type=positive_int, default=2,
                    help="processes of the local pool (default 2)")
     p.add_argument("--controllers", default=None,
                    help="comma-separated subset of: " + ", ".join(CONTROLLERS))
-    p.add_argument("--duration", type=float, default=None,
+    p.add_argument("--duration", type=positive_float, default=None,
                    help="shorten every run to this many seconds (smoke tests)")
     p.add_argument("--no-resume", action="store_true", help="rerun runs already on disk")
     p.add_argument("--no-figures", action="store_true", help="skip Figs. 1–4")

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from nfdi.cli._types import nonnegative_int, positive_float, positive_int
+
 __all__ = ["register", "run"]
 
 
@@ -22,11 +24,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--premises", choices=("auto", "paper"), default="auto",
                    help="auto: entries of D, C, g chosen by QR (default); paper: the paper's "
                    "z1..z5 (two-link arms)")
-    p.add_argument("--samples", type=int, default=4096, help="sample states (default 4096)")
-    p.add_argument("--delta", type=float, default=0.02,
+    p.add_argument("--samples", type=positive_int, default=4096,
+                   help="sample states (default 4096)")
+    p.add_argument("--delta", type=positive_float, default=0.02,
                    help="control period δ in s (default 0.02)")
-    p.add_argument("--seed", type=int, default=0, help="sampling seed (default 0)")
-    p.add_argument("--velocity-limit", "--velocity", dest="velocity", type=float, default=None,
+    p.add_argument("--seed", type=nonnegative_int, default=0, help="sampling seed (default 0)")
+    p.add_argument("--velocity-limit", "--velocity", dest="velocity", type=positive_float,
+                   default=None,
                    help="velocity bound v̄ (rad/s) for every joint, overriding the URDF "
                    "(needed when the URDF has no velocity limits)")
     p.add_argument("--package-dir", action="append", default=None,

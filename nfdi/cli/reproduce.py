@@ -20,6 +20,8 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from nfdi.cli._types import nonnegative_int
+
 __all__ = ["register", "run", "runs_for"]
 
 #: (run name, experiment, variant, saturate)
@@ -53,7 +55,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--experiment", choices=("1", "2", "all"), default="all",
                    help="which experiment (default: all)")
-    p.add_argument("--seed", type=int, default=0,
+    p.add_argument("--seed", type=nonnegative_int, default=0,
                    help="seed of the 0–50 %% perturbed rule priors (default 0)")
     p.add_argument("--premises", choices=("paper", "auto"), default="paper",
                    help="the paper's premises z1..z5 (default) or the automatic extraction")

@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from nfdi.cli._types import nonnegative_int, positive_float
 from nfdi.errors import ConfigError
 
 __all__ = ["CONTROLLERS", "build_controller", "build_reference", "register", "run"]
@@ -51,19 +52,20 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="DNF priors: consequents of the perturbed robot (default) or the "
                    "paper's 0–50 %% perturbation of every consequent")
     p.add_argument("--fraction", type=float, default=0.5, help="perturbation (default 0.5)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the perturbation")
+    p.add_argument("--seed", type=nonnegative_int, default=0, help="seed of the perturbation")
     p.add_argument("--reference", choices=("sine", "paper"), default="sine",
                    help="sine about the middle of the joint range (default) or the paper's")
     p.add_argument("--amplitude", type=float, default=0.3, help="sine amplitude [rad]")
     p.add_argument("--frequency", type=float, default=1.0, help="sine frequency [rad/s]")
     p.add_argument("--initial-offset", type=float, default=0.1,
                    help="initial position error on every joint [rad] (default 0.1)")
-    p.add_argument("--duration", type=float, default=5.0, help="simulated seconds (default 5)")
-    p.add_argument("--delta", type=float, default=None,
+    p.add_argument("--duration", type=positive_float, default=5.0,
+                   help="simulated seconds (default 5)")
+    p.add_argument("--delta", type=positive_float, default=None,
                    help="control period δ [s] (default 0.02 for two-joint arms, 0.005 otherwise)")
-    p.add_argument("--plant-step", type=float, default=0.001, help="RK4 step [s] (0.001)")
+    p.add_argument("--plant-step", type=positive_float, default=0.001, help="RK4 step [s] (0.001)")
     p.add_argument("--no-saturate", action="store_true", help="no torque saturation")
-    p.add_argument("--velocity-limit", type=float, default=None,
+    p.add_argument("--velocity-limit", type=positive_float, default=None,
                    help="velocity bound [rad/s] for arms whose URDF gives none")
     p.add_argument("--out", default="nfdi-simulate", help="output directory")
     p.add_argument("--no-figures", action="store_true", help="skip the figures")
@@ -141,7 +143,7 @@ def run(args: argparse.Namespace) -> int:
     locked = None if args.locked_joints is None else [
         j for j in args.locked_joints.split(",") if j]
     robot = resolve_robot(args.robot, package_dirs=args.package_dir, locked_joints=locked)
-    delta = args.delta or (0.02 if robot.n == 2 else 0.005)
+    delta = args.delta if args.delta is not None else (0.02 if robot.n == 2 else 0.005)
     reference = build_reference(args.reference, robot, args.amplitude, args.frequency)
     q0, v0, _ = reference(0.0)
     q0 = np.clip(q0 + args.initial_offset, robot.position_lower, robot.position_upper)

@@ -237,6 +237,8 @@ class StateBox:
         """(count, 2n) quasi-random states (scrambled Halton, seeded) filling the box."""
         if count < 1:
             raise ConfigError(f"count must be ≥ 1, got {count}")
+        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+            raise ConfigError(f"seed must be an integer ≥ 0, got {seed!r}")
         unit = qmc.Halton(d=2 * self.n, scramble=True, seed=seed).random(count)
         return qmc.scale(unit, self.lower, self.upper)
 

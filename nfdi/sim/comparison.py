@@ -107,6 +107,12 @@ def plan_runs(
     return specs
 
 
+def _spec_record(spec: RunSpec) -> dict[str, Any]:
+    """What a saved run must match to be reused by a resumed comparison."""
+    return {"controller": spec.controller, "experiment": spec.experiment, "seed": spec.seed,
+            "duration": spec.duration}
+
+
 _MODEL_CACHE: dict[Any, Any] = {}
 
 
@@ -181,7 +187,8 @@ def run_one(spec: RunSpec, out_dir: str | None = None) -> dict[str, Any]:
     from nfdi.sim.simulate import simulate
 
     record: dict[str, Any] = {"key": spec.key, "controller": spec.controller,
-                              "experiment": spec.experiment, "seed": spec.seed}
+                              "experiment": spec.experiment, "seed": spec.seed,
+                              "spec": _spec_record(spec)}
     t0 = time.perf_counter()
     try:
         plant, ctrl, scenario = build_run(spec)
@@ -414,9 +421,10 @@ def run_comparison(
     todo = []
     for spec in specs:
         path = out / "runs" / f"{spec.key}.json"
-        if resume and path.exists():
-            records[spec.key] = json.loads(path.read_text())
-        else:
+        previous = json.loads(path.read_text()) if resume and path.exists() else None
+        if previous is not None and previous.get("spec") == _spec_record(spec):
+            records[spec.key] = previous
+        else:  # not run yet, or run with other settings (e.g. a --duration smoke run)
             todo.append(spec)
     own = executor is None
     pool = cf.ProcessPoolExecutor(max_workers=2) if own else executor

@@ -223,8 +223,9 @@ class Scenario:
         object.__setattr__(
             self, "sensor_noise", float(noise) if noise.ndim == 0 else tuple(noise.tolist())
         )
-        if isinstance(self.seed, bool) or int(self.seed) != self.seed:
-            raise ConfigError(f"seed must be an integer, got {self.seed!r}")
+        if (isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer))
+                or self.seed < 0):
+            raise ConfigError(f"seed must be an integer ≥ 0, got {self.seed!r}")
         object.__setattr__(self, "seed", int(self.seed))
         for label in ("saturate", "measurement_delay", "joint_friction"):
             object.__setattr__(self, label, bool(getattr(self, label)))

@@ -369,5 +369,10 @@ def snapshot(
         max_bytes=max_bytes, loop=loop, title=title)
     out = Path(path)
     data = page.encode("utf-8")
-    out.write_bytes(data)
+    try:
+        out.write_bytes(data)
+    except OSError as exc:
+        from nfdi.errors import SerializationError
+
+        raise SerializationError(f"cannot write the snapshot to '{out}': {exc}") from None
     return Snapshot(path=out, bytes=len(data), frames=frames, fps=rate, duration=duration)

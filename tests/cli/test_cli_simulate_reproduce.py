@@ -52,3 +52,30 @@ def test_reproduce_experiment_one(tmp_path):
     for stem in ("fig1_exp1_first40", "fig2_exp1_last10"):
         assert (tmp_path / f"{stem}.png").exists() and (tmp_path / f"{stem}.pdf").exists()
     assert "exp1_saturated" in (tmp_path / "summary.md").read_text()
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["reproduce", "--seed", "-1"], "argument --seed: expected an integer ≥ 0"),
+        (["simulate", "--duration", "0"], "argument --duration: expected a finite number > 0"),
+        (["extract", "two_link", "--velocity-limit", "-3"], "expected a finite number > 0"),
+        (["compare", "--seeds", "0"], "argument --seeds: expected an integer ≥ 1"),
+    ],
+)
+def test_bad_numbers_are_argparse_errors(argv, message, capsys):
+    """Bad numeric options exit with status 2 and a message naming the option."""
+    with pytest.raises(SystemExit) as exc:
+        main(argv)
+    assert exc.value.code == 2
+    assert message in capsys.readouterr().err
+
+
+def test_simulate_errors_are_messages_not_tracebacks(tmp_path, capsys):
+    """Locking a joint of two_link, or an HTML path in a missing folder: exit 2, a message."""
+    assert main(["simulate", "--locked-joints", "joint9", "--out", str(tmp_path)]) == 2
+    assert "no joints to lock" in capsys.readouterr().err
+    rc = main(["simulate", "--controller", "pd", "--duration", "0.2", "--no-figures",
+               "--out", str(tmp_path), "--html", str(tmp_path / "missing" / "x.html")])
+    assert rc == 2
+    assert "cannot write the snapshot" in capsys.readouterr().err

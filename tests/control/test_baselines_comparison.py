@@ -36,10 +36,22 @@ def test_comparison_records_divergence_and_writes_as_it_goes(tmp_path):
     assert doc["runs_done"] == 3
     assert "diverged at t =" in (tmp_path / "comparison.md").read_text()
     before = (tmp_path / "runs" / "exp1-dnn.json").stat().st_mtime_ns
-    run_comparison((1,), 2, tmp_path, controllers=["dnn", "ct-perturbed"],
-                   executor=cf.ThreadPoolExecutor(1), duration=1.0, figures=False,
-                   progress=False)
+    with cf.ThreadPoolExecutor(1) as pool:
+        run_comparison((1,), 2, tmp_path, controllers=["dnn", "ct-perturbed"],
+                       executor=pool, duration=1.0, figures=False, progress=False)
     assert (tmp_path / "runs" / "exp1-dnn.json").stat().st_mtime_ns == before
+
+
+def test_resume_reruns_runs_made_with_other_settings(tmp_path):
+    """A short smoke run on disk is not reused as the result of a longer comparison."""
+    with cf.ThreadPoolExecutor(1) as pool:
+        run_comparison((1,), 1, tmp_path, controllers=["pd-g"], executor=pool, duration=0.4,
+                       figures=False, progress=False)
+        rep = run_comparison((1,), 1, tmp_path, controllers=["pd-g"], executor=pool,
+                             duration=1.0, figures=False, progress=False)
+    record = rep["records"][0]
+    assert record["spec"]["duration"] == 1.0
+    assert record["metrics"]["duration"] == pytest.approx(1.0)
 
 
 def test_compare_cli_parser_registers():

@@ -12,6 +12,8 @@ from typing import Any
 
 import numpy as np
 
+from nfdi.errors import ShapeError
+
 __all__ = ["Controller"]
 
 
@@ -68,6 +70,16 @@ class Controller(ABC):
     def config(self) -> dict[str, Any]:
         """JSON-serialisable settings of this controller, for the Result's metadata."""
         return {"name": self.name, "delta": self.delta}
+
+    def check_step_inputs(self, x: np.ndarray, xd_k: np.ndarray, xd_k1: np.ndarray) -> None:
+        """Raise ShapeError unless x, x_d(k), x_d(k+1) are finite (2n,) vectors."""
+        two = 2 * self.n
+        for name, arr in (("x", x), ("xd_k", xd_k), ("xd_k1", xd_k1)):
+            if np.shape(arr) != (two,):
+                raise ShapeError(f"{self.name}: {name} must have shape ({two},) = [q; q̇], got "
+                                 f"{np.shape(arr)}")
+        if not (np.isfinite(x).all() and np.isfinite(xd_k).all() and np.isfinite(xd_k1).all()):
+            raise ShapeError(f"{self.name}: the state or reference is not finite (NaN/inf)")
 
     def reference_acceleration(
         self, xd_k: np.ndarray, xd_k1: np.ndarray, qdd_k: np.ndarray | None

@@ -96,3 +96,25 @@ def test_ct_rejects_bad_gains(two_link):
         DiscreteComputedTorqueController(two_link, 0.02, lam=120.0)
     with pytest.raises(ConfigError, match="r"):
         DiscreteComputedTorqueController(two_link, 0.02, r=1.5)
+
+
+@pytest.mark.parametrize("kind", ["ct", "dct", "pd", "dnn", "slotine-li"])
+def test_step_checks_its_inputs(two_link, kind):
+    """A state of the wrong length or with NaN is a ShapeError naming the controller."""
+    import nfdi.control.baselines as bl
+    from nfdi.errors import ShapeError
+
+    ctrl = {"ct": lambda: bl.ComputedTorqueController(two_link, 0.02),
+            "dct": lambda: bl.DiscreteComputedTorqueController(two_link, 0.02),
+            "pd": lambda: bl.PDGravityController(two_link, 0.02),
+            "dnn": lambda: bl.DNNController.two_link(0.02),
+            "slotine-li": lambda: bl.SlotineLiController(two_link, 0.02,
+                                                         two_link.inertial_parameters()),
+            }[kind]()
+    x = np.zeros(4)
+    ctrl.reset(x, x)
+    with pytest.raises(ShapeError, match="x must have shape"):
+        ctrl.step(0, np.zeros(3), x, x)
+    with pytest.raises(ShapeError, match="not finite"):
+        ctrl.step(0, np.array([0, np.nan, 0, 0]), x, x)
+    assert ctrl.step(0, x, x, x).shape == (2,)

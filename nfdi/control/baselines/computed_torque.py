@@ -100,6 +100,7 @@ class ComputedTorqueController(_ModelBased):
         qdd_k: np.ndarray | None = None,
     ) -> np.ndarray:
         """τ(k) = rnea(q, q̇, q̈_d − K_v ė − K_p e)."""
+        self.check_step_inputs(x, xd_k, xd_k1)
         n = self.n
         q, v = x[:n], x[n:]
         e, ed = q - xd_k[:n], v - xd_k[n:]
@@ -156,6 +157,7 @@ class DiscreteComputedTorqueController(_ModelBased):
         qdd_k: np.ndarray | None = None,
     ) -> np.ndarray:
         """u(k) = rnea(q, q̇, −(h + q̇)/δ), h of THEORY §3."""
+        self.check_step_inputs(x, xd_k, xd_k1)
         n, lam, d = self.n, self.lam, self.delta
         q, v = x[:n], x[n:]
         e = q - xd_k[:n]

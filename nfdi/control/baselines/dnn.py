@@ -160,6 +160,7 @@ class DNNController(Controller):
         qdd_k: np.ndarray | None = None,
     ) -> np.ndarray:
         """τ(k) with the weights Ŵ(k), then the forward-Euler update Ŵ(k+1) (THEORY §7)."""
+        self.check_step_inputs(x, xd_k, xd_k1)
         n, lam = self.n, self.lam
         x = np.asarray(x, dtype=float)
         q, v = x[:n], x[n:]

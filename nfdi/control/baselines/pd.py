@@ -66,6 +66,7 @@ class PDGravityController(Controller):
         qdd_k: np.ndarray | None = None,
     ) -> np.ndarray:
         """τ(k) = ĝ(q) − K_p e − K_d ė."""
+        self.check_step_inputs(x, xd_k, xd_k1)
         n = self.n
         q = x[:n]
         e, ed = q - xd_k[:n], x[n:] - xd_k[n:]

@@ -104,6 +104,7 @@ class SlotineLiController(Controller):
         qdd_k: np.ndarray | None = None,
     ) -> np.ndarray:
         """τ(k) = Y_SL π̂(k) − K_D s, then π̂(k+1) = π̂(k) − δ Γ Y_SLᵀ s."""
+        self.check_step_inputs(x, xd_k, xd_k1)
         n, lam = self.n, self.lam
         q, v = x[:n], x[n:]
         e, ed = q - xd_k[:n], v - xd_k[n:]

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -206,6 +207,7 @@ class DNFGains:
 
     # ------------------------------------------------------------------ validation
     def __post_init__(self) -> None:
+        self._check_types()
         lam = _as_vector("lam", self.lam)
         if np.any(lam <= 0):
             raise ConfigError(f"DNFGains.lam (Λ) must be > 0, got {_fmt(lam)}")
@@ -249,6 +251,31 @@ class DNFGains:
             )
         if self.delta is not None and not (math.isfinite(self.delta) and self.delta > 0):
             raise ConfigError(f"DNFGains.delta (δ) must be > 0, got {self.delta!r}")
+
+    def _check_types(self) -> None:
+        """Scalars are real numbers, switches booleans, the seed an integer ≥ 0."""
+        def real(value: Any) -> bool:
+            return isinstance(value, numbers.Real) and not isinstance(value, bool)
+
+        for name in ("sigma", "weight_bound_min", "weight_bound_max", "vsc_gain_min",
+                     "vsc_gain_max", "alpha0", "weight_init_scale"):
+            if not real(getattr(self, name)):
+                raise ConfigError(f"DNFGains.{name} must be a number, got "
+                                  f"{getattr(self, name)!r}")
+        for name in ("weight_bound", "vsc_gain", "delta"):
+            value = getattr(self, name)
+            if value is not None and not real(value):
+                raise ConfigError(f"DNFGains.{name} must be a number or None, got {value!r}")
+        if not (isinstance(self.alpha_M, str) or real(self.alpha_M)):
+            raise ConfigError(f"DNFGains.alpha_M (α_M) must be a number > 0 or 'estimate', "
+                              f"got {self.alpha_M!r}")
+        for name in ("anti_windup", "use_un"):
+            if not isinstance(getattr(self, name), bool):
+                raise ConfigError(f"DNFGains.{name} must be True or False, got "
+                                  f"{getattr(self, name)!r}")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer)) or \
+                self.seed < 0:
+            raise ConfigError(f"DNFGains.seed must be an integer ≥ 0, got {self.seed!r}")
 
     def _check_vsc(self) -> None:
         p_min, p_max = self.weight_bound_min, self.weight_bound_max

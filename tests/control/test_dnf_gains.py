@@ -124,3 +124,18 @@ def test_to_dict_is_json_and_round_trips():
     assert d["lam"] == [23.0, 25.0]
     rebuilt = DNFGains(**{k: tuple(v) if isinstance(v, list) else v for k, v in d.items()})
     assert rebuilt.to_dict() == g.to_dict()
+
+
+@pytest.mark.parametrize(
+    ("field", "value", "message"),
+    [("sigma", "a", "sigma must be a number"), ("alpha_M", None, "alpha_M"),
+     ("anti_windup", "no", "anti_windup must be True or False"),
+     ("seed", -1, "seed must be an integer ≥ 0"), ("delta", "x", "delta must be a number")],
+)
+def test_wrong_types_are_config_errors(field, value, message):
+    """Strings, None or negative seeds in scalar fields raise ConfigError naming the field."""
+    from nfdi.control import DNFGains
+    from nfdi.errors import ConfigError
+
+    with pytest.raises(ConfigError, match=message):
+        DNFGains(**{field: value})

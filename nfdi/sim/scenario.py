@@ -36,6 +36,24 @@ __all__ = [
 _GRID_TOL = 1e-9
 
 
+def _number(owner: str, name: str, value: Any) -> float:
+    """``float(value)``, or ConfigError naming ``owner.name``."""
+    if isinstance(value, bool):
+        raise ConfigError(f"{owner} {name} must be a number, got {value!r}")
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        raise ConfigError(f"{owner} {name} must be a number, got {value!r}") from None
+
+
+def _numbers(owner: str, name: str, value: Any) -> tuple[float, ...]:
+    """A flat tuple of floats from a scalar or sequence, or ConfigError naming the field."""
+    try:
+        return tuple(float(v) for v in np.asarray(value, dtype=float).reshape(-1))
+    except (TypeError, ValueError):
+        raise ConfigError(f"{owner} {name} must be numbers, got {value!r}") from None
+
+
 @dataclass(frozen=True)
 class Disturbance:
     """External joint torque τ_dist added to the plant input on t ∈ [start, end).
@@ -53,10 +71,10 @@ class Disturbance:
     torque: tuple[float, ...]
 
     def __post_init__(self) -> None:
-        torque = tuple(float(v) for v in np.asarray(self.torque, dtype=float).reshape(-1))
+        torque = _numbers("disturbance", "torque", self.torque)
         object.__setattr__(self, "torque", torque)
-        object.__setattr__(self, "start", float(self.start))
-        object.__setattr__(self, "end", float(self.end))
+        object.__setattr__(self, "start", _number("disturbance", "start", self.start))
+        object.__setattr__(self, "end", _number("disturbance", "end", self.end))
         if not (math.isfinite(self.start) and math.isfinite(self.end)):
             raise ConfigError(f"disturbance window [{self.start}, {self.end}) must be finite")
         if self.start < 0 or self.end <= self.start:
@@ -88,9 +106,15 @@ class PayloadChange:
     radius: float = 0.0
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "time", float(self.time))
-        offset = tuple(float(v) for v in np.asarray(self.offset, dtype=float).reshape(-1))
+        object.__setattr__(self, "time", _number("payload change", "time", self.time))
+        offset = _numbers("payload change", "offset", self.offset)
         object.__setattr__(self, "offset", offset)
+        if self.mass is not None:
+            object.__setattr__(self, "mass", _number("payload change", "mass", self.mass))
+        for name in ("point_mass", "radius"):
+            object.__setattr__(self, name, _number("payload change", name, getattr(self, name)))
+        if not (math.isfinite(self.radius) and self.radius >= 0):
+            raise ConfigError(f"payload change radius must be >= 0, got {self.radius}")
         if not math.isfinite(self.time) or self.time < 0:
             raise ConfigError(f"payload change time must be finite and >= 0, got {self.time}")
         if not isinstance(self.link, str) or not self.link:
@@ -213,11 +237,13 @@ class Scenario:
         if times != sorted(times):
             raise ConfigError(f"payload_changes must be in time order, got times {times}")
         if self.x0 is not None:
-            x0 = tuple(float(v) for v in np.asarray(self.x0, dtype=float).reshape(-1))
+            x0 = _numbers("scenario", "x0", self.x0)
             if not x0 or len(x0) % 2 or not all(math.isfinite(v) for v in x0):
                 raise ConfigError(f"x0 must be a finite [q; q̇] vector of even length, got {x0}")
             object.__setattr__(self, "x0", x0)
-        noise = np.asarray(self.sensor_noise, dtype=float)
+        noise = np.asarray(_numbers("scenario", "sensor_noise", self.sensor_noise))
+        if np.ndim(self.sensor_noise) == 0:
+            noise = noise.reshape(())
         if noise.ndim > 1 or not np.all(np.isfinite(noise)) or np.any(noise < 0):
             raise ConfigError(f"sensor_noise must be >= 0 (scalar or 2n), got {self.sensor_noise}")
         object.__setattr__(

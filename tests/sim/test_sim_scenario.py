@@ -99,3 +99,19 @@ def test_scenario_dict_round_trip():
     again = Scenario.from_dict(sc.to_dict())
     assert again == sc and again.to_dict() == sc.to_dict()
     assert paper_experiment(1) == paper_experiment(1) != paper_experiment(2)
+
+
+@pytest.mark.parametrize(
+    ("build", "message"),
+    [
+        (lambda: Scenario(duration=1, x0="abc"), "x0 must be numbers"),
+        (lambda: Scenario(duration=1, sensor_noise="x"), "sensor_noise must be numbers"),
+        (lambda: Disturbance("a", 1, (1,)), "start must be a number"),
+        (lambda: PayloadChange(0, "link2", point_mass=1, radius=-1), "radius must be >= 0"),
+        (lambda: Scenario(duration=1, seed="s"), "seed must be an integer"),
+    ],
+)
+def test_wrong_types_are_config_errors(build, message):
+    """Strings where numbers belong, or a negative payload radius: ConfigError naming the field."""
+    with pytest.raises(ConfigError, match=message):
+        build()

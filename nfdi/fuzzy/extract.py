@@ -18,6 +18,7 @@
 from __future__ import annotations
 
 import math
+import numbers
 import time
 from collections.abc import Callable, Sequence
 from typing import Any
@@ -181,8 +182,14 @@ def extract_sector_model(
         ExtractionError: the premises do not span the model (fit residual above fit_tol).
     """
     t_start = time.perf_counter()
+    from nfdi.robot import Robot
+
+    if not isinstance(robot, Robot):
+        raise ConfigError(f"robot must be an nfdi.Robot (e.g. Robot.two_link(), "
+                          f"Robot.from_urdf(path)), got {type(robot).__name__}")
     n = int(robot.n)
-    if not (isinstance(delta, int | float) and math.isfinite(delta) and delta > 0):
+    if isinstance(delta, bool) or not (isinstance(delta, numbers.Real) and math.isfinite(delta)
+                                       and delta > 0):
         raise ConfigError(f"delta (δ, the control period in s) must be a finite number > 0, "
                           f"got {delta!r}")
     if not (isinstance(samples, int | np.integer) and samples >= 32):

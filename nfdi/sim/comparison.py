@@ -359,26 +359,10 @@ def write_figures(out_dir: str | Path, experiments: Iterable[int] = (1, 2)) -> l
 
 
 def _figure(runs: dict[str, Any], window: str, title: str, stem: Path) -> list[str]:
-    try:
-        from nfdi.viz.plots import paper_figure, save_figure
-    except ImportError:  # pragma: no cover - plots is part of the package
-        paper_figure = save_figure = None
-    if paper_figure is not None:
-        fig = paper_figure(runs, window, title=title)
-        return [str(p) for p in save_figure(fig, stem, formats=("png",))]
-    from matplotlib.figure import Figure
+    from nfdi.viz.plots import paper_figure, save_figure
 
-    fig = Figure(figsize=(7, 5))
-    axes = fig.subplots(2, 1, sharex=True)
-    for label, r in runs.items():
-        t = r.t
-        mask = t <= 40 if window == "first40" else t >= t[-1] - 10
-        for j, ax in enumerate(axes):
-            ax.plot(t[mask], (r.q - r.q_d)[mask, j], label=label)
-    axes[0].legend()
-    fig.suptitle(title)
-    fig.savefig(f"{stem}.png", dpi=120)
-    return [f"{stem}.png"]
+    fig = paper_figure(runs, window, title=title)
+    return [str(p) for p in save_figure(fig, stem, formats=("png", "pdf"))]
 
 
 # ---------------------------------------------------------------------- driver

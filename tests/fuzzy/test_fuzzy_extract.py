@@ -228,3 +228,15 @@ def test_controller_side_api(two_link_model):
     assert m.alpha_M_estimate >= m.delta / np.linalg.eigvalsh(D)[0] - 1e-12
     with pytest.raises(ShapeError):
         m.premise_values(np.zeros(3))
+
+
+def test_extract_rejects_non_robots_and_boolean_delta():
+    """A non-Robot or δ=True is a ConfigError that says what is expected."""
+    from nfdi.errors import ConfigError
+    from nfdi.fuzzy import extract_sector_model
+    from nfdi.robot import Robot
+
+    with pytest.raises(ConfigError, match="robot must be an nfdi.Robot"):
+        extract_sector_model(None, delta=0.02)
+    with pytest.raises(ConfigError, match="delta"):
+        extract_sector_model(Robot.two_link(), delta=True)

@@ -9,8 +9,9 @@ controller (PD + gravity) and with the DNF controller, side by side, and reports
 wall / floor (target ≤ 3 with the cheap controller). The same ratios in CPU time
 (``time.process_time``) are printed beside them: on a shared machine they are the steadier
 figure. It also times the RK4 loop alone (no controller) and the controllers' own step time
-(from the Result). Writes
-``benchmarks/results/simulate.json``.
+(from the Result). Against VM noise each run also gets its own floor, from the t_aba
+measured just before and after it; the median and spread (max − min) of those per-run ratios
+are printed beside the pooled ratios. Writes ``benchmarks/results/simulate.json``.
 """
 
 from __future__ import annotations
@@ -87,16 +88,27 @@ def main() -> int:
     rk4_times: list[tuple[float, float]] = []
     runs: dict[str, list[tuple[float, float]]] = {name: [] for name in controllers}
     step_medians: dict[str, list[float]] = {name: [] for name in controllers}
+    # each run's own floor: 4 · steps · the mean of the t_aba measured just before and after it
+    local: dict[str, list[tuple[float, float]]] = {"rk4 loop only": []}
+    local.update({f"simulate exp1 [{name}]": [] for name in controllers})
+
+    def record(label: str, pair: tuple[float, float]) -> None:
+        before = aba_times[-1]
+        aba_times.append(time_aba(plant))
+        after = aba_times[-1]
+        local[label].append(tuple(pair[i] / (2 * (before[i] + after[i]) * plant_steps)
+                                  for i in (0, 1)))
+
     for _ in range(repeats):
         rk4_times.append(time_rk4_only(plant, plant_steps))
-        aba_times.append(time_aba(plant))
+        record("rk4 loop only", rk4_times[-1])
         for name, make in controllers.items():
             controller = make()
             t0, c0 = time.perf_counter(), time.process_time()
             result = simulate(plant, controller, scenario, progress=False)
             runs[name].append((time.perf_counter() - t0, time.process_time() - c0))
             step_medians[name].append(float(np.median(result.step_time)))
-            aba_times.append(time_aba(plant))
+            record(f"simulate exp1 [{name}]", runs[name][-1])
 
     def med(pairs: list[tuple[float, float]], i: int) -> float:
         return statistics.median(p[i] for p in pairs)
@@ -111,12 +123,19 @@ def main() -> int:
           f"controller steps; repeats: {repeats}; load average {os.getloadavg()[0]:.2f}")
     print(f"Robot.aba: {med(aba_times, 0) * 1e6:.3f} µs wall, {med(aba_times, 1) * 1e6:.3f} µs "
           f"CPU (medians); floor 4·t_aba·steps = {floor[0]:.3f} s wall, {floor[1]:.3f} s CPU")
+    spread = {label: [max(r[i] for r in local[label]) - min(r[i] for r in local[label])
+                      for i in (0, 1)] for label in local}
+    local_med = {label: [statistics.median(r[i] for r in local[label]) for i in (0, 1)]
+                 for label in local}
     print(f"{'run':24s} {'wall [s]':>9s} {'÷ floor':>8s} {'CPU [s]':>8s} {'÷ floor':>8s} "
-          f"{'ctrl step [µs]':>15s}")
+          f"{'ctrl step [µs]':>15s} {'÷ own floor':>11s} {'spread':>6s}")
     for label, pairs, step in rows:
         step_s = "" if step is None else f"{step * 1e6:.1f}"
         print(f"{label:24s} {med(pairs, 0):9.3f} {ratio[label][0]:8.2f} {med(pairs, 1):8.3f} "
-              f"{ratio[label][1]:8.2f} {step_s:>15s}")
+              f"{ratio[label][1]:8.2f} {step_s:>15s} {local_med[label][0]:11.2f} "
+              f"{spread[label][0]:6.2f}")
+    print("÷ own floor: median over repeats of wall ÷ (4 · steps · t_aba measured around that "
+          "run); spread: max − min of those ratios")
     pd_ratio = ratio["simulate exp1 [pd-g]"][0]
     print(f"target: wall ÷ floor ≤ {TARGET:g} with the cheap controller: "
           f"{'met' if pd_ratio <= TARGET else 'NOT met'} ({pd_ratio:.2f}; CPU-time ratio "
@@ -135,6 +154,11 @@ def main() -> int:
         "runs_seconds": {label: [{"wall": w, "cpu": c} for w, c in pairs]
                          for label, pairs, _ in rows},
         "ratio_to_floor": {label: {"wall": r[0], "cpu": r[1]} for label, r in ratio.items()},
+        "ratio_to_own_floor": {label: {"wall": r[0], "cpu": r[1],
+                                       "spread_wall": spread[label][0],
+                                       "spread_cpu": spread[label][1],
+                                       "runs": [{"wall": w, "cpu": c} for w, c in local[label]]}
+                               for label, r in local_med.items()},
         "controller_step_median_seconds": {k: statistics.median(v)
                                            for k, v in step_medians.items()},
         "target_ratio": TARGET,

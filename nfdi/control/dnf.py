@@ -23,7 +23,11 @@ Hot path. Everything above except θ, p_a and the sector is linear in
 and x̂(k+1) in one product. Priors and weights live in one stacked array (2 n (3n+1), m) (per
 rule [M_i^0 | A_i^0 | b_i^0] over [ΔM̂_i | ΔÂ_i | Δb̂_i]); one matvec with θ blends all of
 them, one (2n × (3n+1)) · ((3n+1) × 3) product gives u_Ic, u_Ia, u_p and u_I + u_p, and the
-learning law is one rank-one update (η r S_e ⊗ φ) θᵀ. No Python loop over rules or joints.
+learning law is one rank-one update (η r S_e ⊗ φ) θᵀ. No Python loop over rules. The products
+write into preallocated arrays (two sets, alternating between steps, so the previous step's φ,
+x̂ and diagnostics stay valid), ``ndarray.dot`` is used instead of ``np.dot`` (no dispatch
+overhead) and the n-vector tail (p_a, the sector, sat, u) runs in Python floats with the same
+floating-point operations as the array form: results are bit-for-bit those of the plain form.
 The controller reads the model's antecedents and the priors only, never the true consequents.
 """
 
@@ -37,6 +41,7 @@ import numpy as np
 from nfdi.control.base import Controller
 from nfdi.control.gains import DNFGains
 from nfdi.errors import ConfigError, ModelMismatchError, ShapeError
+from nfdi.fuzzy.rules import RuleBase
 
 __all__ = ["DIAGNOSTIC_KEYS", "DNFController", "regressor_vector", "weights_to_paper_layout"]
 
@@ -126,7 +131,8 @@ def _linear_map(n: int, lam, r, r0, a, eta, delta) -> np.ndarray:
 
 
 _add_reduce = np.add.reduce
-_max_reduce = np.maximum.reduce
+_multiply, _concatenate, _array = np.multiply, np.concatenate, np.array
+# (ndarray.dot(b, out) is used in the hot path: the method skips np.dot's dispatch, ~0.3 µs)
 
 
 class DNFController(Controller):
@@ -202,11 +208,16 @@ class DNFController(Controller):
         bounds = _premise_bounds(model)
         self._zlo, self._zhi = (None, None) if bounds is None else bounds
         self._L = _linear_map(n, res.lam, res.r, res.r0, res.a, res.eta, self.delta)
-        o = 3 * K + 6 * n
-        self._sl_eta_rSe, self._sl_rSe = slice(o, o + n), slice(o + n, o + 2 * n)
         self._xi_shape = (8 * n + 1,)
         self._one = np.ones(1)
-        self._sum_neg = -np.hstack([np.eye(n), np.eye(n)])  # −[I, I]: −(prior + weight part)
+        self._bufs = (self._step_buffers(), self._step_buffers())  # steps alternate
+        self._parity = 0
+        self._g = np.empty(n)  # learning scratch: η r S_e [/(1 + ‖Y‖²)], its outer products
+        self._gcol = self._g.reshape(n, 1)
+        self._U = np.empty(nk)
+        self._U2, self._Ucol = self._U.reshape(n, K), self._U.reshape(nk, 1)
+        self._T = np.empty((nk, m))
+        pa_python = K < 8  # Σ|φ| in Python floats, in NumPy's order (see step)
         self._inv_r = 1.0 / res.r
         self._eta_r = res.eta * res.r
         self._alpha_M = res.alpha_M
@@ -219,10 +230,32 @@ class DNFController(Controller):
         self._derived = g.sector_denominator == "derived"
         self._use_un, self._anti_windup = bool(g.use_un), bool(g.anti_windup)
         self._zero_n = np.zeros(n)
+        self._hot = (  # constants of the hot path, unpacked once per step
+            n, 2 * n, self._L, self._PW, self._one, self._xi_shape, self._theta_measured,
+            self._learn and self._prev_regressor, self._learn and not self._prev_regressor,
+            self._anti_windup, self._normalized, pa_python, self._use_un,
+        )  # fmt: skip
         self._x_hat = np.zeros(2 * n)
         self._last: dict[str, Any] | None = None
         self._reset_adaptive_state()
         self._started = False
+
+    def _step_buffers(self) -> tuple[np.ndarray, ...]:
+        """Output arrays of one step and their views (two sets: a step reads the last one's).
+
+        (lin, Φ₃ᵀ, φ, φ as a row, η r S_e, r S_e, x̂(k+1), B, B as (2n, K), R, R[:, 2]).
+        """
+        n, K = self.n, self.K
+        lin = np.empty(self._L.shape[0])
+        o = 3 * K + 6 * n
+        phi = lin[2 * K : 3 * K]
+        B = np.empty(2 * n * K)
+        R = np.empty((2 * n, 3))
+        return (
+            lin, lin[: 3 * K].reshape(3, K).T, phi, phi.reshape(1, K), lin[o : o + n],
+            lin[o + n : o + 2 * n], lin[3 * K + 3 * n : 3 * K + 5 * n], B,
+            B.reshape(2 * n, K), R, R[:, 2],
+        )  # fmt: skip
 
     def _to_internal(self, w: np.ndarray) -> np.ndarray:
         per_rule = _per_rule_from_paper_layout(w, self.m, self.n)
@@ -272,46 +305,70 @@ class DNFController(Controller):
         """Return u(k) = u_Ic + u_Ia + u_p + u_n (THEORY §4–§5) and advance Ŵ and x̂."""
         if not self._started:
             self.reset(x, xd_k)
-        n, K, two = self.n, self.K, 2 * self.n
+        (n, two, L, PW, one, xi_shape, theta_measured, learn_prev, learn_cur, anti_windup,
+         normalized, pa_python, use_un) = self._hot  # fmt: skip
+        x_hat = self._x_hat
         try:
-            xi = np.concatenate((x, self._x_hat, xd_k, xd_k1, self._one))
+            xi = _concatenate((x, x_hat, xd_k, xd_k1, one))
         except ValueError as exc:
             raise ShapeError(f"step expects x, xd_k, xd_k1 of shape ({two},): {exc}") from exc
-        if xi.shape != self._xi_shape:
+        if xi.shape != xi_shape:
             raise ShapeError(
                 f"step expects x, xd_k, xd_k1 of shape ({two},), got {np.shape(x)}, "
                 f"{np.shape(xd_k)}, {np.shape(xd_k1)}"
             )
-        lin = self._L @ xi
-        Phi3 = lin[: 3 * K].reshape(3, K)  # rows φ̂, ψ, φ
-        phi = Phi3[2]
+        # this step's outputs go to one buffer set; the last step's (φ(k−1), x̂(k)) stay intact
+        self._parity = parity = self._parity ^ 1
+        lin, Phi3T, phi, phi_row, eta_rSe, rSe, x_next, B, B2, R, R2 = self._bufs[parity]
+        L.dot(xi, lin)  # rows φ̂, ψ, φ, S_e, S_0, S, x̂(k+1), …
 
-        z = self.model.premise_values(xi[:two] if self._theta_measured else self._x_hat)
-        theta = np.array(self.model.rules.firing_strengths(z), dtype=float)
+        model = self.model
+        z = model.premise_values(xi[:two] if theta_measured else x_hat)
+        rules = model.rules
+        theta = rules.firing_strengths(z)
+        if type(rules) is not RuleBase:  # RuleBase returns a fresh float array; others: copy
+            theta = np.array(theta, dtype=float)
 
-        frozen = self._saturated and self._anti_windup
-        eta_rSe = lin[self._sl_eta_rSe]
-        if self._learn and self._prev_regressor and self._theta_prev is not None and not frozen:
-            self._update_weights(eta_rSe, self._theta_prev, self._phi_prev, self._Y2_prev)
+        frozen = self._saturated and anti_windup
+        if learn_prev and not frozen and self._theta_prev is not None:
+            self._learning_update(eta_rSe, self._theta_prev, self._phi_row_prev, self._Y2_prev)
 
-        B = (self._PW @ theta).reshape(two, K)  # [M0 | A0 | b0] over [ΔM̂ | ΔÂ | Δb̂], blended
-        R = B @ Phi3.T  # (2n, 3)
-        p_a = float(_add_reduce(np.abs(phi)))  # Σ|y_j| = Σθ · ‖φ‖₁ with Σθ = 1
-        Y2 = float(theta @ theta) * float(phi @ phi) if self._normalized else 0.0  # ‖Y‖²
+        PW.dot(theta, B)  # [M0 | A0 | b0] over [ΔM̂ | ΔÂ | Δb̂], blended
+        B2.dot(Phi3T, R)  # (2n, 3): columns against φ̂, ψ, φ
+        if pa_python:  # Σ|y_j| = Σθ · ‖φ‖₁ with Σθ = 1 (left to right, as NumPy for K < 8)
+            p_a = sum([abs(v) for v in phi.tolist()])
+        else:
+            p_a = float(_add_reduce(np.abs(phi)))
+        Y2 = float(theta.dot(theta)) * float(phi.dot(phi)) if normalized else 0.0
 
-        # NF variable-structure term (23)–(24)
+        # NF variable-structure term (23)–(24), in Python floats (n values)
         p, h = self._p, self._h
         kappa = self._alpha_M * (p + h) ** 2 / (2.0 * ((h - p) if self._derived else h))
         scale = kappa * p_a  # A_l = scale / r_l
-        s = lin[self._sl_rSe] * (1.0 / scale)  # s_e,l / A_l
-        abs_s = np.abs(s)
-        hit = bool(_max_reduce(abs_s) > 1.0)
-        u = self._sum_neg @ R[:, 2]  # u_I + u_p = −Σθ(M̂_i h̄ + Â_i x + b̂_i)
-        if self._use_un:
-            u_n = (-p_a * h) * (s / np.maximum(abs_s, 1.0) if hit else s)
-            u += u_n
+        inv = 1.0 / scale
+        r2 = R2.tolist()  # u_I + u_p = −Σθ(M̂_i h̄ + Â_i x + b̂_i) = −(R[:n, 2] + R[n:, 2])
+        c = -p_a * h
+        u, u_n, hit, nan = [], [], False, False
+        for v, rp, rw in zip(rSe.tolist(), r2[:n], r2[n:], strict=True):
+            s_l = v * inv  # s_e,l / A_l
+            a_l = abs(s_l)
+            if a_l > 1.0:  # sat(s) = s / max(|s|, 1)
+                hit = True
+                s_l = s_l / a_l
+            elif a_l != a_l:
+                nan = True
+            un_l = c * s_l
+            u_n.append(un_l)
+            u.append(-(rp + rw) + un_l)
+        if nan and hit:  # NaN: no hit and no saturation (as np.max propagates NaN)
+            hit = False
+            u_n = [c * (v * inv) for v in rSe.tolist()]
+            u = [-(rp + rw) + un_l for rp, rw, un_l in zip(r2[:n], r2[n:], u_n, strict=True)]
+        if use_un:
+            u = _array(u)
         else:
             u_n = self._zero_n
+            u = _array([-(rp + rw) for rp, rw in zip(r2[:n], r2[n:], strict=True)])
         if self._adaptive:
             g = self.gains
             if hit:
@@ -322,32 +379,39 @@ class DNFController(Controller):
                 self._h = max(h * g.alpha0, g.vsc_gain_min)
 
         W_norm = None
-        if self._learn and not self._prev_regressor and not frozen:
-            W_norm = float(np.sqrt(np.vdot(self._W, self._W)))
-            self._update_weights(eta_rSe, theta, phi, Y2)
+        if learn_cur and not frozen:
+            W_norm = math.sqrt(float(np.vdot(self._W, self._W)))
+            self._learning_update(eta_rSe, theta, phi_row, Y2)
 
-        x_hat = self._x_hat
-        o = 3 * K + 3 * n
-        self._x_hat = lin[o : o + two]  # DNF state: S_0(k+1) = r_0 S_0(k) by construction
-        self._theta_prev, self._phi_prev, self._Y2_prev = theta, phi, Y2
-        self._last = {
-            "R": R, "lin": lin, "z": z, "x_hat": x_hat, "u_n": u_n, "p": p, "h": h,
-            "hit": hit, "sector_scale": scale, "frozen": bool(frozen and self._learn),
-            "W_norm": W_norm,
-        }  # fmt: skip
+        self._x_hat = x_next  # DNF state: S_0(k+1) = r_0 S_0(k) by construction
+        self._theta_prev, self._phi_prev, self._phi_row_prev, self._Y2_prev = (
+            theta, phi, phi_row, Y2
+        )
+        self._last = (R, lin, z, x_hat, u_n, p, h, hit, scale, frozen and self._learn,
+                      W_norm)  # fmt: skip
         return u
 
-    def _update_weights(
-        self, eta_rSe: np.ndarray, theta: np.ndarray, phi: np.ndarray, Y2: float
+    def _learning_update(
+        self, eta_rSe: np.ndarray, theta: np.ndarray, phi_row: np.ndarray, Y2: float
     ) -> None:
-        """Ŵ ← Ŵ + η r S_e Yᵀ [/(1 + ‖Y‖²)] + σ (W_0 − Ŵ) with Y = θ ⊗ φ (THEORY §6)."""
+        """Ŵ ← Ŵ + η r S_e Yᵀ [/(1 + ‖Y‖²)] + σ (W_0 − Ŵ) with Y = θ ⊗ φ (THEORY §6).
+
+        The rank-one term (g ⊗ φ) θᵀ is formed by two outer products (BLAS products with inner
+        dimension 1: one multiplication per entry, as ``np.multiply.outer``) in scratch arrays.
+        """
         W = self._W
-        gvec = eta_rSe * (1.0 / (1.0 + Y2)) if self._normalized else eta_rSe
+        g = self._g
+        if self._normalized:
+            _multiply(eta_rSe, 1.0 / (1.0 + Y2), g)
+        else:
+            g[...] = eta_rSe
         if self._sigma:
             W *= 1.0 - self._sigma
             if self._W0 is not None:
                 W += self._sigma * self._W0
-        W += np.multiply.outer(np.multiply.outer(gvec, phi).ravel(), theta)
+        self._gcol.dot(phi_row, self._U2)
+        self._Ucol.dot(theta.reshape(1, self.m), self._T)
+        W += self._T
 
     # ------------------------------------------------------------------ read-outs
     def diagnostics(self) -> dict[str, Any]:
@@ -369,34 +433,34 @@ class DNFController(Controller):
                 learning_frozen=False,
             )  # fmt: skip
             return out
-        R, lin = last["R"], last["lin"]
-        u_Ic, u_Ia = -R[:n, 0], -R[n:, 0]
+        R, lin, z, x_hat, u_n, p, h, hit, scale, frozen, W_norm = last
+        neg = -R  # columns against φ̂, ψ, φ; rows prior part, weight part
+        u_Ic, u_Ia = neg[:n, 0], neg[n:, 0]
         o = 3 * K
-        W_norm = last["W_norm"]
+        block = lin[o : o + 6 * n].copy()  # S_e, S_0, S, x̂(k+1), q̂ − q_d
         if W_norm is None:
-            W_norm = float(np.sqrt(np.vdot(self._W, self._W)))
+            W_norm = math.sqrt(float(np.vdot(self._W, self._W)))
         clipped = 0
         if self._zlo is not None:
-            z = last["z"]
             clipped = int(np.count_nonzero((z < self._zlo) | (z > self._zhi)))
         return {
             "u_I": u_Ic + u_Ia,
             "u_Ic": u_Ic,
             "u_Ia": u_Ia,
-            "u_p": -(R[:n, 1] + R[n:, 1]),
-            "u_n": np.array(last["u_n"]),
+            "u_p": neg[:n, 1] + neg[n:, 1],
+            "u_n": np.array(u_n, dtype=float),
             "W_norm": W_norm,
-            "p": last["p"],
-            "h": last["h"],
-            "sector_hit": last["hit"],
+            "p": p,
+            "h": h,
+            "sector_hit": hit,
             "premise_clipped": clipped,
-            "S": lin[o + 2 * n : o + 3 * n].copy(),
-            "S0": lin[o + n : o + 2 * n].copy(),
-            "Se": lin[o : o + n].copy(),
-            "x_hat": np.array(last["x_hat"]),
-            "learning_frozen": last["frozen"],
-            "sector": self._inv_r * last["sector_scale"],
-            "dnf_error": lin[o + 5 * n : o + 6 * n].copy(),
+            "S": block[2 * n : 3 * n],
+            "S0": block[n : 2 * n],
+            "Se": block[:n],
+            "x_hat": np.array(x_hat),
+            "learning_frozen": frozen,
+            "sector": self._inv_r * scale,
+            "dnf_error": block[5 * n : 6 * n],
         }
 
     @property

@@ -36,6 +36,7 @@ __all__ = [
 ]
 
 POSITION, VELOCITY_LINEAR, STATE = "position", "velocity-linear", "state"
+_array = np.array
 _ENTRY_RE = re.compile(r"^\s*([DCg])\s*\[\s*(\d+)\s*(?:,\s*(\d+)\s*)?\]\s*(?:\(.*\))?\s*$")
 
 
@@ -248,6 +249,7 @@ class PaperPremises(PremiseSet):
         c = self.coefficients
         self._bc, self._bs = c["beta_c"], c["beta_s"]
         self._a4, self._b4, self._a5, self._b5 = c["a4"], c["b4"], c["a5"], c["b5"]
+        self._coef = (self._bc, self._bs, self._a4, self._b4, self._a5, self._b5)
 
     @classmethod
     def fit(cls, robot: Any, samples: int = 256, seed: int = 0, tol: float = 1e-8
@@ -297,15 +299,17 @@ class PaperPremises(PremiseSet):
         if type(x) is not np.ndarray or x.shape != (4,):
             x = _check_state(x, 2)
         q1, q2, v1, v2 = x.tolist()
-        c2, s2 = math.cos(q2), math.sin(q2)
-        fp = self._bs * c2 - self._bc * s2
+        bc, bs, a4, b4, a5, b5 = self._coef
+        cos, sin = math.cos, math.sin
+        c2, s2 = cos(q2), sin(q2)
+        fp = bs * c2 - bc * s2
         s = q1 + q2
-        return np.array((
-            self._bc * c2 + self._bs * s2,
+        return _array((
+            bc * c2 + bs * s2,
             -fp * v2,
             -fp * v1,
-            self._a4 * math.cos(s) + self._b4 * math.sin(s),
-            self._a5 * math.cos(q1) + self._b5 * math.sin(q1),
+            a4 * cos(s) + b4 * sin(s),
+            a5 * cos(q1) + b5 * sin(q1),
         ))
 
     def values_batch(self, X: np.ndarray) -> np.ndarray:

@@ -28,6 +28,12 @@ __all__ = ["MAX_PRODUCT_RULES", "STRUCTURES", "RuleBase", "vertex_matrix"]
 STRUCTURES = ("product", "additive")
 #: Largest product rule base one may ask for explicitly (2^16 rules).
 MAX_PRODUCT_RULES = 2**16
+#: Product rule bases up to this many premises use the selector path for one z (p·2^p·2p
+#: selector entries: 8 premises → 32 768).
+_SELECT_MAX_PREMISES = 8
+
+_multiply, _maximum, _minimum, _array = np.multiply, np.maximum, np.minimum, np.array
+_multiply_reduce = np.multiply.reduce
 
 
 def _readonly(a: np.ndarray) -> np.ndarray:
@@ -120,9 +126,20 @@ class RuleBase:
         self._inv_width = 1.0 / (self.upper - self.lower)
         self._lo = np.array(self.lower)
         self._pshape = (p,)
+        self._select = None
         if structure == "product":
             bits = rule_bits(p)
             self._off = np.where(bits, 0.0, 1.0)  # (m, p)
+            if p <= _SELECT_MAX_PREMISES:
+                # one-step path for a single z: factor j of rule i is F[j + p·bit_ij] with
+                # F = [E_·2; E_·1] (2p,); the 0/1 selector S (p·m, 2p) gathers them, premise-major
+                rows = (np.arange(p)[None, :] + p * bits).T.ravel()  # (p·m,)
+                select = np.zeros((p * m, 2 * p))
+                select[np.arange(p * m), rows] = 1.0
+                self._select = select
+                self._pm_shape = (p, m)
+                self._lo_list, self._iw_list = self._lo.tolist(), self._inv_width.tolist()
+        self._inv_p = np.full(m, 1.0 / p)
         self._Mf = self.M.reshape(m, -1)
         self._Af = self.A.reshape(m, -1)
 
@@ -141,19 +158,47 @@ class RuleBase:
         """θ (m,) for z (p,), or (N, m) for z (N, p). Σθ = 1, θ ≥ 0 (THEORY.md §2).
 
         Memberships are clipped to [0, 1], so θ stays a convex weight outside the box too.
+        Always a fresh array.
         """
         if not (type(z) is np.ndarray and z.shape == self._pshape and z.dtype == np.float64):
             z = np.asarray(z, dtype=float)
             if z.shape[-1:] != self._pshape or z.ndim > 2:
                 raise ShapeError(f"z must have shape ({self.n_premises},) or "
                                  f"(N, {self.n_premises}), got {z.shape}")
+            if z.ndim == 2:
+                return self._firing_batch(z)
+        select = self._select
+        if select is None:
+            return self._firing_one(z)
+        # one z, product rules, p ≤ _SELECT_MAX_PREMISES (the controller's hot path): the same
+        # floating-point operations as the batch path with few NumPy calls. Memberships in
+        # Python floats; the factors F = [E_·2; E_·1] (2p,) gathered by one product with a 0/1
+        # selector (exact: one 1 per row), multiplied premise by premise in one reduction.
+        e1 = [
+            0.0 if (e := (zj - lo) * iw) < 0.0 else (1.0 if e > 1.0 else e)  # NaN stays NaN
+            for zj, lo, iw in zip(z.tolist(), self._lo_list, self._iw_list, strict=True)
+        ]
+        f = _array([1.0 - e for e in e1] + e1)
+        return _multiply_reduce(select.dot(f).reshape(self._pm_shape), axis=0)
+
+    def _firing_one(self, z: np.ndarray) -> np.ndarray:
+        """θ (m,) for one z (p,) (float64) without the selector (additive or large p)."""
+        e1 = (z - self._lo) * self._inv_width
+        e1 = _minimum(_maximum(e1, 0.0), 1.0)
+        if self.structure == "product":
+            return np.abs(self._off - e1).prod(axis=1)
+        theta = np.empty(self.n_rules)  # additive: θ_{2j} = E_j1/p, θ_{2j+1} = E_j2/p
+        theta[0::2] = e1
+        theta[1::2] = 1.0 - e1
+        return _multiply(theta, self._inv_p, out=theta)
+
+    def _firing_batch(self, z: np.ndarray) -> np.ndarray:
+        """θ (N, m) for z (N, p)."""
         e1 = (z - self._lo) * self._inv_width
         e1 = np.minimum(np.maximum(e1, 0.0), 1.0)  # faster than np.clip on small arrays
         if self.structure == "product":
             # factor of rule i for premise j: E_j1 if bit j of i is set, else E_j2 = 1 − E_j1
             # |off − E_j1| with off = 0 where the bit is set, 1 elsewhere (E_j1 ∈ [0, 1])
-            if z.ndim == 1:
-                return np.abs(self._off - e1).prod(axis=1)
             return np.abs(self._off - e1[:, None, :]).prod(axis=2)
         theta = np.empty((*z.shape[:-1], self.n_rules))
         theta[..., 0::2] = e1

@@ -24,6 +24,7 @@ periods in ``partial_result`` — scripts still stop, and interactive users keep
 from __future__ import annotations
 
 import datetime as _dt
+import functools
 import itertools
 import platform
 import sys
@@ -41,6 +42,7 @@ __all__ = ["DIVERGENCE_FACTOR", "SimulationInterrupted", "simulate", "speed_boun
 
 #: Speeds above this multiple of the velocity bound count as divergence.
 DIVERGENCE_FACTOR = 10.0
+_SCALAR_TYPES = (float, int, bool, np.float64, np.bool_, np.int64)
 
 
 class SimulationInterrupted(KeyboardInterrupt):
@@ -219,15 +221,24 @@ class _Run:
             for key, value in diag.items():
                 arr = np.asarray(value)
                 self.diagnostics[key] = np.zeros((self.K, *arr.shape), dtype=arr.dtype)
-            self._diag_slots = list(self.diagnostics.items())
+            self._diag_slots = [(key, store, store.shape[1:])
+                                for key, store in self.diagnostics.items()]
         if diag.keys() != self.diagnostics.keys():
             raise ConfigError(
                 f"controller {self.controller.name!r} diagnostics keys changed at step {k}: "
                 f"{sorted(diag)} vs {sorted(self.diagnostics)}"
             )
-        for key, store in self._diag_slots:
+        ndarray, scalars = np.ndarray, _SCALAR_TYPES
+        for key, store, shape in self._diag_slots:
             value = diag[key]
-            if np.shape(value) != store.shape[1:]:
+            kind = type(value)
+            if kind is ndarray:
+                value_shape = value.shape
+            elif kind in scalars:
+                value_shape = ()
+            else:
+                value_shape = np.shape(value)
+            if value_shape != shape:
                 raise ConfigError(
                     f"controller {self.controller.name!r} diagnostics[{key!r}] has shape "
                     f"{np.shape(value)} at step {k}; it had {store.shape[1:]}"
@@ -305,24 +316,48 @@ def _rk4(aba: Any, q: np.ndarray, v: np.ndarray, tau: np.ndarray, consts: tuple,
 
     ``consts`` is :func:`_step_constants` (h).
 
-    Written in Runge–Kutta–Nyström form (identical to RK4 on [q; q̇]) with as few array
-    operations as possible: this loop is the simulator's cost. The step constants are (n,)
-    arrays because array × array is about twice as fast as float × array on small arrays.
+    Written in Runge–Kutta–Nyström form (identical to RK4 on [q; q̇]) as a matrix product: with
+    Z = [q; q̇; a1; a2; a3; a4] (6, n), every stage argument [q_s; q̇_s] and the update are one
+    constant (2, 6) matrix times Z (:func:`_rk4_matrices`), so a step costs 4 ``aba`` calls and
+    4 small products. This loop is the simulator's cost. Same method as the elementwise form;
+    the sums run in another order (results agree to round-off, ~1e-16 relative per step).
     """
-    h2, h6, hh2, hh4, hh6, h = consts
+    c2, c3, c4, c5 = _rk4_matrices(float(consts[5][0]))
+    n = q.shape[0]
+    Z, Z_next = np.empty((6, n)), np.empty((6, n))
+    Z[0], Z[1] = q, v
+    stage = np.empty((2, n))
+    q_s, v_s = stage[0], stage[1]
+    d2, d3, d4, d5 = c2.dot, c3.dot, c4.dot, c5.dot
     for _ in range(steps):
-        a1 = aba(q, v, tau)
-        half = h2 * v
-        qm = q + half  # q + h/2 q̇
-        a2 = aba(qm, v + h2 * a1, tau)
-        a3 = aba(qm + hh4 * a1, v + h2 * a2, tau)
-        qe = qm + half  # q + h q̇
-        a4 = aba(qe + hh2 * a2, v + h * a3, tau)
-        s = a2 + a3
-        w = a1 + s
-        q = qe + hh6 * w  # q + h q̇ + h²/6 (a1 + a2 + a3)
-        v = v + h6 * (w + s + a4)  # q̇ + h/6 (a1 + 2 a2 + 2 a3 + a4)
-    return q, v
+        Z[2] = aba(Z[0], Z[1], tau)
+        d2(Z, stage)  # q + h/2 q̇, q̇ + h/2 a1
+        Z[3] = aba(q_s, v_s, tau)
+        d3(Z, stage)  # q + h/2 q̇ + h²/4 a1, q̇ + h/2 a2
+        Z[4] = aba(q_s, v_s, tau)
+        d4(Z, stage)  # q + h q̇ + h²/2 a2, q̇ + h a3
+        Z[5] = aba(q_s, v_s, tau)
+        d5(Z, Z_next[:2])  # q + h q̇ + h²/6 (a1 + a2 + a3), q̇ + h/6 (a1 + 2 a2 + 2 a3 + a4)
+        Z, Z_next = Z_next, Z
+    return Z[0].copy(), Z[1].copy()
+
+
+@functools.lru_cache(maxsize=16)
+def _rk4_matrices(h: float) -> tuple[np.ndarray, ...]:
+    """The (2, 6) stage matrices of :func:`_rk4` for step h (rows: q_s, q̇_s; columns: Z)."""
+    h2, h6, hh2, hh4, hh6 = 0.5 * h, h / 6.0, 0.5 * h * h, 0.25 * h * h, h * h / 6.0
+    mats = (
+        [[1.0, h2, 0.0, 0.0, 0.0, 0.0], [0.0, 1.0, h2, 0.0, 0.0, 0.0]],
+        [[1.0, h2, hh4, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, h2, 0.0, 0.0]],
+        [[1.0, h, 0.0, hh2, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0, h, 0.0]],
+        [[1.0, h, hh6, hh6, hh6, 0.0], [0.0, 1.0, h6, 2.0 * h6, 2.0 * h6, h6]],
+    )
+    out = []
+    for m in mats:
+        a = np.array(m)
+        a.setflags(write=False)
+        out.append(a)
+    return tuple(out)
 
 
 def _rk4_friction(robot: Any, q: np.ndarray, v: np.ndarray, tau: np.ndarray, consts: tuple,

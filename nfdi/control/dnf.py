@@ -181,6 +181,10 @@ class DNFController(Controller):
             ("A", (m, n, 2 * n), slice(n, 3 * n)),
             ("b", (m, n), 3 * n),
         ):
+            if not hasattr(priors, key):
+                raise ConfigError(
+                    f"priors must be a RuleBase with consequents M, A, b (e.g. "
+                    f"model.rule_priors(0.5, seed)), got {type(priors).__name__}")
             arr = np.asarray(getattr(priors, key), dtype=float)
             if arr.shape != shape:
                 raise ModelMismatchError(
@@ -484,6 +488,8 @@ class DNFController(Controller):
         w = np.asarray(W, dtype=float)
         if w.shape != (self.n, self.nr):
             raise ShapeError(f"W must have shape {(self.n, self.nr)}, got {w.shape}")
+        if not np.all(np.isfinite(w)):
+            raise ConfigError("W (Ŵ) contains non-finite values")
         self._W[...] = self._to_internal(w)
 
     @property

@@ -367,23 +367,10 @@ def _rk4_friction(robot: Any, q: np.ndarray, v: np.ndarray, tau: np.ndarray, con
     coulomb = np.asarray(robot.friction, dtype=float)
     aba = robot.aba
 
-    def acc(qq: np.ndarray, vv: np.ndarray) -> np.ndarray:
-        return aba(qq, vv, tau - damping * vv - coulomb * np.tanh(vv / eps))
+    def aba_with_friction(qq: np.ndarray, vv: np.ndarray, tt: np.ndarray) -> np.ndarray:
+        return aba(qq, vv, tt - damping * vv - coulomb * np.tanh(vv / eps))
 
-    h2, h6, hh2, hh4, hh6, h = consts
-    for _ in range(steps):
-        a1 = acc(q, v)
-        half = h2 * v
-        qm = q + half  # q + h/2 q̇
-        a2 = acc(qm, v + h2 * a1)
-        a3 = acc(qm + hh4 * a1, v + h2 * a2)
-        qe = qm + half  # q + h q̇
-        a4 = acc(qe + hh2 * a2, v + h * a3)
-        s = a2 + a3
-        w = a1 + s
-        q = qe + hh6 * w  # q + h q̇ + h²/6 (a1 + a2 + a3)
-        v = v + h6 * (w + s + a4)  # q̇ + h/6 (a1 + 2 a2 + 2 a3 + a4)
-    return q, v
+    return _rk4(aba_with_friction, q, v, tau, consts, steps)
 
 
 def _step_constants(h: float, n: int) -> tuple[np.ndarray, ...]:

@@ -420,3 +420,16 @@ def test_panda7_tracks_with_saturation(panda7):
     assert np.all(np.isfinite(result.q)) and np.all(np.abs(result.u) <= panda7.effort_limit)
     assert err[result.t >= 2.5].max() < 0.05 * err[0]
     assert err[result.t >= 2.5].max() < err[(result.t >= 0.5) & (result.t < 1.0)].max()
+
+
+def test_bad_priors_and_weights_are_config_errors(model, priors):
+    """Priors that are not a rule base, or non-finite weights, raise ConfigError."""
+    from nfdi.errors import ConfigError
+
+    with pytest.raises(ConfigError, match="priors must be a RuleBase"):
+        DNFController(model, None, DNFGains.tuned())
+    ctrl = DNFController(model, priors, DNFGains.tuned())
+    W = np.zeros((model.n, (3 * model.n + 1) * model.n_rules))
+    W[0, 0] = np.nan
+    with pytest.raises(ConfigError, match="non-finite"):
+        ctrl.set_weights(W)

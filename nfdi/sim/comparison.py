@@ -234,6 +234,7 @@ def _jsonable(value: Any) -> Any:
 _FIELDS = (
     ("last10_rms", "last-10-s RMS [rad]", lambda m, j: m["windows"]["last_10s"]["rms"][j]),
     ("first40_rms", "first-40-s RMS [rad]", lambda m, j: m["windows"]["first_40s"]["rms"][j]),
+    ("settling", "settles to 0.02 rad [s]", lambda m, j: m["settling"]["time"][j]),
     ("dist_max", "max |e| in disturbance [rad]",
      lambda m, j: m["windows"]["disturbance"]["max"][j]),
     ("recovery", "recovery [s]", lambda m, j: m["disturbances"][0]["recovery_time"][j]),
@@ -322,10 +323,13 @@ def markdown_table(rows: Sequence[dict[str, Any]]) -> str:
         rec = _fmt(r["recovery"], 3, spread=True)
         if r["dist_max"]["count"] and r["recovered"] < r["completed"]:
             rec += f" ({r['recovered']}/{r['completed']} rec.)"
+        settle = _fmt(r["settling"], 3, spread=True)
+        if r["settling"]["count"] < r["completed"]:
+            settle += f" ({r['settling']['count']}/{r['completed']} settled)"
         cells = [r["controller"], f"{(r['delta'] or 0) * 1e3:g}", str(r["experiment"]),
                  str(r["joint"]), ok,
                  _fmt(r["last10_rms"], 3, True), _fmt(r["first40_rms"], 3, True),
-                 _fmt(r["dist_max"], 3, True), rec, _fmt(r["torque_rms"], 4),
+                 settle, _fmt(r["dist_max"], 3, True), rec, _fmt(r["torque_rms"], 4),
                  _fmt(r["torque_peak"], 4), _fmt(r["chattering"], 3),
                  "—" if r["step_time_us"] is None else f"{r['step_time_us']:.1f}"]
         lines.append("| " + " | ".join(cells) + " |")

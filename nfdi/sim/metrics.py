@@ -118,6 +118,31 @@ def recovery_time(
     return out
 
 
+#: |e| threshold (rad) of the settling time in :func:`compute_metrics`.
+SETTLING_THRESHOLD = 0.02
+
+
+def settling_time(t: np.ndarray, e: np.ndarray, threshold: float, until: float) -> list:
+    """Per joint, the first time after which |e| stays ≤ ``threshold`` up to ``until``.
+
+    The time just after the last sample in [0, until] with |e| > threshold (0.0 if there is
+    none); None when |e| exceeds the threshold at the last sample before ``until`` (never
+    settled in the window).
+    """
+    mask = t <= until + 1e-9
+    tt, ee = t[mask], np.abs(e[mask])
+    out: list = []
+    for j in range(e.shape[1]):
+        above = np.flatnonzero(ee[:, j] > threshold)
+        if above.size == 0:
+            out.append(0.0)
+        elif above[-1] == tt.size - 1:
+            out.append(None)
+        else:
+            out.append(float(tt[above[-1] + 1]))
+    return out
+
+
 def compute_metrics(result: Result, scenario: Scenario | None = None) -> dict[str, Any]:
     """Tracking, recovery, effort, chattering and compute-time figures of a run.
 
@@ -130,6 +155,9 @@ def compute_metrics(result: Result, scenario: Scenario | None = None) -> dict[st
         A JSON-serialisable dict:
         ``status``, ``duration`` (recorded), ``windows`` {name: window_stats},
         ``disturbances`` [{start, end, recovery_time (per joint), recovery_time_max}],
+        ``settling`` {threshold, until, time (per joint)}: :func:`settling_time` with
+        |e| ≤ :data:`SETTLING_THRESHOLD` before the first disturbance (or the run's end) —
+        how fast the initial error is removed ("converges faster"),
         ``torque`` {rms, peak} per joint, ``chattering`` mean |u(k+1) − u(k)| per joint (whole
         run and last 10 s), ``saturation_fraction``, ``step_time`` {median, p99, mean} s,
         ``dnf_state`` (when diagnostics has ``x_hat``: the DNF state's own error q̂ − q_d in
@@ -151,6 +179,9 @@ def compute_metrics(result: Result, scenario: Scenario | None = None) -> dict[st
         "windows": {name: window_stats(t, e, a, b) for name, (a, b) in spans.items()},
         "disturbances": [],
     }
+    until = disturbances[0][0] if disturbances else float(t[-1])
+    metrics["settling"] = {"threshold": SETTLING_THRESHOLD, "until": until,
+                           "time": settling_time(t, e, SETTLING_THRESHOLD, until)}
     for start, end in disturbances:
         rec = recovery_time(t, e, start, end) if end <= t[-1] else [None] * result.n
         metrics["disturbances"].append({

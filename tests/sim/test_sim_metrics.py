@@ -169,3 +169,17 @@ def test_one_step_prediction_error_sees_a_payload_mismatch(arm):
     nominal = one_step_prediction_error(res, arm)
     assert np.all(np.array(nominal["torque_rms"]) > 3 * np.array(true["torque_rms"]))
     json.dumps(nominal, allow_nan=False)
+
+
+def test_settling_time_on_known_signals():
+    """Settling: 0 if always inside, the first sample after the last excursion, None if never."""
+    import numpy as np
+
+    from nfdi.sim.metrics import settling_time
+
+    t = np.linspace(0.0, 10.0, 101)
+    e = np.zeros((101, 3))
+    e[:, 1] = np.where(t < 2.05, 1.0, 0.0)  # inside from t = 2.1 on
+    e[:, 2] = np.where(t > 9.0, 1.0, 0.0)  # leaves the band before `until`
+    assert settling_time(t, e, 0.02, until=10.0) == [0.0, pytest.approx(2.1), None]
+    assert settling_time(t, e, 0.02, until=5.0)[2] == 0.0  # the excursion is after `until`

@@ -140,7 +140,8 @@ class DNFController(Controller):
 
     Args:
         model: the sector model (antecedents: ``premise_values``, ``rules.firing_strengths``,
-            ``delta``, ``n``, ``n_rules``; ``alpha_M_estimate`` when α_M is estimated).
+            ``delta``, ``n``, ``n_rules``; ``alpha_M_estimate`` when α_M is estimated, and
+            ``alpha_M_joints`` for ``eta="auto"``).
         priors: RuleBase whose ``M`` (m,n,n), ``A`` (m,n,2n), ``b`` (m,n) are the priors
             M_i^0, A_i^0, b_i^0 (the only consequents the controller reads).
         gains: :class:`~nfdi.control.gains.DNFGains` (default ``DNFGains()``).
@@ -169,7 +170,8 @@ class DNFController(Controller):
         self.n, self.m = n, m
         self.delta = float(model.delta)
         alpha_est = model.alpha_M_estimate if isinstance(g.alpha_M, str) else None
-        self.resolved = res = g.resolve(n, self.delta, alpha_est)
+        self.resolved = res = g.resolve(n, self.delta, alpha_est,
+                                        alpha_M_joints=getattr(model, "alpha_M_joints", None))
         self.K = K = 3 * n + 1
         self.nr = K * m  # nr = (3n+1) m
         nk = n * K

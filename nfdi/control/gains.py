@@ -103,7 +103,15 @@ class DNFGains:
         r: r of the tracking metric's dynamics (§3, eq. (7)) **[choice]**: ``"exp"`` (r =
             diag(exp(−δ λ_l)), default: best tracking in the paper's experiments), ``"r0"``
             (r = r_0: then h̄ = h and the DNF state acts only through S_e) or values in (0, 1).
-        eta: η = diag(η_l) > 0, learning rate (§6, eq. (25)).
+        eta: η = diag(η_l) > 0, learning rate (§6, eq. (25)), or ``"auto"`` (the default):
+            η_l = ``eta_scale`` / (r_l α_M,l) with α_M,l = max over the box of (M⁻¹)_ll
+            (``model.alpha_M_joints``; the global α_M when the model has none). One update of
+            the normalized law changes joint l's next deflection by about
+            η_l r_l (M⁻¹)_ll S_e,l (THEORY §6), so this keeps that factor at ``eta_scale`` on
+            any arm. A fixed η tuned on a heavy arm makes the loop of an arm with light distal
+            links diverge within a few steps (xArm7, Kinova, UR10 at η = 15), and one η for all
+            joints learns needlessly slowly on the heavy ones.
+        eta_scale: κ of ``eta="auto"`` (0 < κ < 1).
         sigma: σ ≥ 0, leakage toward W_0 (§6).
         alpha_M: α_M, bound of ‖M⁻¹‖ (§5, eq. (24)): a number > 0 or ``"estimate"`` for
             ``model.alpha_M_estimate`` = max over the box of δ / λ_min(D).
@@ -137,7 +145,8 @@ class DNFGains:
     lam: PerJoint = 10.0  # Λ
     r0: PerJoint = 0.5  # r_0
     r: str | PerJoint = "exp"  # r
-    eta: PerJoint = 15.0  # η
+    eta: str | PerJoint = "auto"  # η
+    eta_scale: float = 0.5  # κ of eta="auto"
     sigma: float = 2.5e-6  # σ
     alpha_M: str | float = "estimate"  # α_M
     weight_bound: float | None = None  # p
@@ -220,9 +229,15 @@ class DNFGains:
             r = _as_vector("r", self.r)
             if np.any((r <= 0) | (r >= 1)):
                 raise ConfigError(f"DNFGains.r (r) must lie in (0, 1), got {_fmt(r)}")
-        eta = _as_vector("eta", self.eta)
-        if np.any(eta <= 0):
-            raise ConfigError(f"DNFGains.eta (η) must be > 0, got {_fmt(eta)}")
+        if isinstance(self.eta, str):
+            _choice("eta", self.eta, ("auto",))
+        else:
+            eta = _as_vector("eta", self.eta)
+            if np.any(eta <= 0):
+                raise ConfigError(f"DNFGains.eta (η) must be > 0 or 'auto', got {_fmt(eta)}")
+        if not 0 < self.eta_scale < 1:
+            raise ConfigError(f"DNFGains.eta_scale (κ) must lie in (0, 1), got "
+                              f"{self.eta_scale!r}")
         if not (math.isfinite(self.sigma) and self.sigma >= 0):
             raise ConfigError(f"DNFGains.sigma (σ) must be ≥ 0, got {self.sigma!r}")
         if self.sigma >= 1:
@@ -258,7 +273,7 @@ class DNFGains:
             return isinstance(value, numbers.Real) and not isinstance(value, bool)
 
         for name in ("sigma", "weight_bound_min", "weight_bound_max", "vsc_gain_min",
-                     "vsc_gain_max", "alpha0", "weight_init_scale"):
+                     "vsc_gain_max", "alpha0", "weight_init_scale", "eta_scale"):
             if not real(getattr(self, name)):
                 raise ConfigError(f"DNFGains.{name} must be a number, got "
                                   f"{getattr(self, name)!r}")
@@ -328,13 +343,16 @@ class DNFGains:
         """h at k = 0 (``vsc_gain`` or h_min)."""
         return float(self.vsc_gain_min if self.vsc_gain is None else self.vsc_gain)
 
-    def resolve(self, n: int, delta: float, alpha_M_estimate: float | None = None) -> ResolvedGains:
+    def resolve(self, n: int, delta: float, alpha_M_estimate: float | None = None, *,
+                alpha_M_joints: Any = None) -> ResolvedGains:
         """Per-joint arrays for a model with n joints and period δ (checks what needs n, δ).
 
         Args:
             n: number of joints.
             delta: the model's δ (ModelMismatchError when ``self.delta`` differs).
             alpha_M_estimate: the model's α_M estimate (needed when ``alpha_M='estimate'``).
+            alpha_M_joints: the model's per-joint max (M⁻¹)_ll (n,), for ``eta="auto"``;
+                None: the global α_M stands in for every joint.
 
         Raises:
             ShapeError: a per-joint gain with neither 1 nor n entries.
@@ -348,7 +366,6 @@ class DNFGains:
             )
         lam = _as_vector("lam", self.lam, n)
         r0 = _as_vector("r0", self.r0, n)
-        eta = _as_vector("eta", self.eta, n)
         a = _as_vector("a", self.a, n)
         adl = a * delta * lam
         if np.any((adl <= 0) | (adl >= 2)):
@@ -373,6 +390,15 @@ class DNFGains:
             alpha_M = float(alpha_M_estimate)
         else:
             alpha_M = float(self.alpha_M)
+        if isinstance(self.eta, str):  # "auto": η_l = κ / (r_l α_M,l)
+            scale = np.full(n, alpha_M)
+            if alpha_M_joints is not None:
+                scale = _as_vector("alpha_M_joints", alpha_M_joints, n)
+                if np.any(scale <= 0):
+                    raise ConfigError(f"alpha_M_joints must be > 0, got {_fmt(scale)}")
+            eta = self.eta_scale / (r * scale)
+        else:
+            eta = _as_vector("eta", self.eta, n)
         return ResolvedGains(lam=lam, r0=r0, r=r, eta=eta, a=a, alpha_M=alpha_M, delta=delta)
 
     def to_dict(self) -> dict[str, Any]:

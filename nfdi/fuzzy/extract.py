@@ -302,6 +302,7 @@ def extract_sector_model(
                               "sample states")
     alpha_M = float(delta / min_inertia_eigenvalue(robot, box, lam_min, X[:, :n],
                                                    polish=polish))  # α_M = max ‖M⁻¹‖
+    alpha_joints = float(delta) * np.linalg.inv(D).diagonal(axis1=1, axis2=2).max(axis=0)
     timing["rules"] = time.perf_counter() - t
 
     settings = {
@@ -313,6 +314,7 @@ def extract_sector_model(
     }
     model = SectorModel(robot=robot, box=box, delta=float(delta), premises=prem, rules=rules,
                         affine=affine, structure=structure, alpha_M_estimate=alpha_M,
+                        alpha_M_joints=alpha_joints,
                         settings=settings, info={"groups": group_stats, "bounds": bound_info})
     timing["extraction"] = time.perf_counter() - t_start
     if certify:

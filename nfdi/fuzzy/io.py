@@ -57,6 +57,8 @@ def save_model(model: SectorModel, path: str | Path) -> Path:
         "premises": premise_spec,
         "premise_names": list(model.premise_names),
         "alpha_M_estimate": model.alpha_M_estimate,
+        "alpha_M_joints": None if model.alpha_M_joints is None else
+        [float(v) for v in model.alpha_M_joints],
         "certificate": model.certificate.to_json() if model.certificate else None,
         "settings": model.settings,
         "info": model.info,
@@ -152,6 +154,8 @@ def load_model(path: str | Path, robot: Any = None) -> SectorModel:
             robot=robot, box=box, delta=float(header["delta"]), premises=premises, rules=rules,
             affine=affine, structure=header["structure"],
             alpha_M_estimate=float(header["alpha_M_estimate"]),
+            alpha_M_joints=None if header.get("alpha_M_joints") is None else
+            np.asarray(header["alpha_M_joints"], dtype=float),
             certificate=Certificate.from_json(cert) if cert else None,
             settings=dict(header.get("settings", {})), info=dict(header.get("info", {})),
         )

@@ -72,7 +72,10 @@ class SectorModel:
         rules: the rule base with the true consequents.
         affine: the affine maps z -> D, C, g.
         structure: ``"product"`` or ``"additive"``.
-        alpha_M_estimate: α_M = max over box samples of ‖M⁻¹‖ = δ / λ_min(D) (§5).
+        alpha_M_estimate: α_M = max over the box of ‖M⁻¹‖ = δ / λ_min(D) (§5; sampled, then
+            refined by a local search).
+        alpha_M_joints: per joint, the max over the box samples of (M⁻¹)_ll = δ (D⁻¹)_ll (n,)
+            (the step-size scale of ``DNFGains(eta="auto")``); None for models saved before.
         certificate: exactness figures (None until certified).
         settings: extraction settings (samples, seed, tolerances, margin).
         info: extraction diagnostics (per-group counts, fit residuals, timing).
@@ -86,6 +89,7 @@ class SectorModel:
     affine: AffineMaps
     structure: str
     alpha_M_estimate: float
+    alpha_M_joints: np.ndarray | None = None
     certificate: Certificate | None = None
     settings: dict[str, Any] = field(default_factory=dict)
     info: dict[str, Any] = field(default_factory=dict)

@@ -433,3 +433,38 @@ def test_bad_priors_and_weights_are_config_errors(model, priors):
     W[0, 0] = np.nan
     with pytest.raises(ConfigError, match="non-finite"):
         ctrl.set_weights(W)
+
+
+def test_eta_auto_scales_with_each_joints_inverse_inertia(model):
+    """eta="auto": η_l = κ / (r_l α_M,l), α_M,l = δ max (D⁻¹)_ll over the box samples."""
+    alpha = np.asarray(model.alpha_M_joints)
+    D = [model.robot.inertia(x[:2]) for x in model.box.sample(512, seed=3)]
+    sampled = model.delta * np.max([np.diag(np.linalg.inv(d)) for d in D], axis=0)
+    assert np.all(sampled <= alpha * (1 + 1e-9)) and np.all(sampled >= 0.8 * alpha)
+    res = DNFGains.tuned(eta="auto", eta_scale=0.5).resolve(
+        2, model.delta, model.alpha_M_estimate, alpha_M_joints=alpha)
+    np.testing.assert_allclose(res.eta, 0.5 / (res.r * alpha))
+
+
+@pytest.mark.parametrize("name", ["xarm7", "ur10"])
+def test_default_gains_track_arms_with_light_wrists(name):
+    """DNFGains() (eta="auto") tracks xArm7 / UR10 (saturated, physical priors) for 2 s.
+
+    With a fixed η = 15 both diverge within 50 ms: the wrist's (M⁻¹)_ll is 10-40x the arm's.
+    """
+    from nfdi.robot import Robot
+    from nfdi.sim import Scenario, SinusoidReference, simulate
+
+    robot = Robot.from_example(name)
+    model = extract_sector_model(robot, delta=0.005, samples=1024, seed=0)
+    mid = 0.5 * (robot.position_lower + robot.position_upper)
+    ref = SinusoidReference(np.full(robot.n, 0.3), np.full(robot.n, 1.0),
+                            phases=np.linspace(0, np.pi / 2, robot.n), offsets=mid)
+    q0, v0, _ = ref(0.0)
+    scenario = Scenario(duration=2.0, delta=0.005, x0=np.concatenate([q0 + 0.1, v0]),
+                        reference=ref, saturate=True)
+    ctrl = DNFController(model, model.physical_priors(0.5, 0), DNFGains(lam=10.0, r0=0.95))
+    result = simulate(robot, ctrl, scenario)
+    err = np.abs(result.q - result.q_d)
+    assert err[0].max() == pytest.approx(0.1)
+    assert err[result.t > 1.5].max() < 0.01  # from 0.1 rad to below 10 mrad

@@ -35,6 +35,10 @@ __all__ = ["DEFAULT_LOCKED_JOINTS", "Robot", "example_names", "shipped_robot_pat
 DEFAULT_LOCKED_JOINTS: dict[str, tuple[str, ...]] = {
     "panda": ("panda_finger_joint1", "panda_finger_joint2"),
     "panda_collision": ("panda_finger_joint1", "panda_finger_joint2"),
+    "bravo7_gripper": ("bravo_finger1_joint", "bravo_finger2_joint"),
+    "falcon_bravo7_gripper": ("bravo_finger1_joint", "bravo_finger2_joint"),
+    "bluevolta_bravo7_gripper": ("bravo_finger1_joint", "bravo_finger2_joint"),
+    "z1": ("jointGripper",),
 }
 
 
@@ -137,7 +141,11 @@ class Robot:
             lock_ids.append(full.getJointId(jname))
         self._lock_ids = lock_ids
         self._q_lock = pin.neutral(full)
-        model = pin.buildReducedModel(full, lock_ids, self._q_lock) if lock_ids else full
+        try:
+            model = pin.buildReducedModel(full, lock_ids, self._q_lock) if lock_ids else full
+        except (ValueError, RuntimeError) as exc:
+            raise UrdfError(f"{parsed.label}: Pinocchio cannot lock the joints "
+                            f"{list(self.locked_joints)}: {exc}") from None
         self._check_serial(model, parsed.label)
         self.model: pin.Model = model
         self.data: pin.Data = model.createData()

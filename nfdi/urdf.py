@@ -14,8 +14,10 @@ The checks, in order:
        link, one root, no floating or planar joints;
     5. yourdfpy's structural validation;
     6. physics of every ``<inertial>``: mass ≥ 0 (0 only for a massless frame link with zero
-       inertia), inertia symmetric positive definite, principal moments satisfying the
-       triangle inequality I_a + I_b ≥ I_c.
+       inertia), principal moments of inertia ≥ 0 (zero moments, to round-off, are the
+       physical limits of point and line masses, which real URDFs use: a mass with zero
+       inertia is a point mass) and satisfying the triangle inequality I_a + I_b ≥ I_c.
+       A negative moment is refused as "not positive definite".
 """
 
 from __future__ import annotations
@@ -199,7 +201,7 @@ def _check_inertials(urdf: object, label: str) -> None:
             continue
         eig = np.linalg.eigvalsh(0.5 * (inertia + inertia.T))
         scale = max(float(np.max(np.abs(eig))), 1e-300)
-        if eig[0] <= 1e-12 * scale:
+        if eig[0] < -1e-12 * scale:
             raise UrdfError(
                 f"{label}: link '{link.name}' has an inertia that is not positive definite "
                 f"(principal moments {eig.tolist()} kg·m²)"

@@ -285,3 +285,13 @@ def test_perturbed_rejects_bad_seed_and_fraction(two_link):
         two_link.perturbed(0.5, -1)
     with pytest.raises(ConfigError, match=r"fraction must be in \[0, 1\)"):
         two_link.perturbed(1.5, 0)
+
+
+@pytest.mark.parametrize(("name", "n", "locked"), [
+    ("z1", 6, ("jointGripper",)),
+    ("bravo7_gripper", 6, ("bravo_finger1_joint", "bravo_finger2_joint")),
+])
+def test_known_grippers_are_locked_by_default(name, n, locked):
+    """The DEFAULT_LOCKED_JOINTS table gives the bare arm of the known arms with grippers."""
+    robot = Robot.from_example(name)
+    assert robot.n == n and robot.locked_joints == locked

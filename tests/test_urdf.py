@@ -143,3 +143,20 @@ def test_string_errors_say_string():
     """Errors for URDF text say it came from a string."""
     with pytest.raises(UrdfError, match="<string>: malformed XML"):
         Robot.from_urdf_string("<robot")
+
+
+def test_point_and_line_masses_are_accepted(tmp_path):
+    """Zero principal moments (a point mass, a thin rod) are physical limits, not errors."""
+    point = TWO_LINK.replace('ixx="0.0078125" ixy="0" ixz="0" iyy="0.3333333333333333" iyz="0" '
+                             'izz="0.3333333333333333"',
+                             'ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"')
+    assert point != TWO_LINK
+    assert Robot.from_urdf(write(tmp_path, point, "point.urdf")).n == 2
+    rod = TWO_LINK.replace('ixx="0.0125"', 'ixx="0"')
+    assert Robot.from_urdf(write(tmp_path, rod, "rod.urdf")).n == 2
+
+
+def test_unlockable_joint_is_a_clear_error():
+    """so100's joint 'gripper' shares its name with a frame: Pinocchio cannot lock it."""
+    with pytest.raises(UrdfError, match="cannot lock the joints"):
+        Robot.from_example("so100", locked_joints=["gripper"])

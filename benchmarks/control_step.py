@@ -33,7 +33,7 @@ from nfdi.control.gains import DNFGains
 from nfdi.fuzzy import extract_sector_model
 from nfdi.robot import Robot
 
-TARGETS_US = {"two_link": 25.0, "panda": 100.0}
+TARGETS_US = {"two_link": 25.0, "ur5": 100.0, "panda": 100.0}  # UR5: no target given; Panda's
 
 
 def _interleaved_us(fns: dict, args: dict, blocks: int, repeats: int) -> dict:
@@ -147,6 +147,7 @@ def main(argv: list[str] | None = None) -> int:
     states, blocks = (200, 5) if args.quick else (1000, 7)
     rows = [
         bench_robot("two_link", Robot.two_link(), 0.02, "paper", states, blocks),
+        bench_robot("ur5", Robot.from_example("ur5"), 0.005, "auto", states, blocks),
         bench_robot("panda", Robot.from_example("panda"), 0.005, "auto", states, blocks),
     ]
     head = (

@@ -32,7 +32,6 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import json
-import math
 import time
 import traceback
 from collections.abc import Iterable, Sequence
@@ -43,6 +42,7 @@ from typing import Any
 import numpy as np
 
 from nfdi.errors import ConfigError, DivergenceError
+from nfdi.sim.result import jsonable
 
 __all__ = [
     "CONTROLLERS",
@@ -193,7 +193,7 @@ def run_one(spec: RunSpec, out_dir: str | None = None) -> dict[str, Any]:
     try:
         plant, ctrl, scenario = build_run(spec)
         record["delta"] = scenario.delta
-        record["config"] = _jsonable(ctrl.config())
+        record["config"] = jsonable(ctrl.config(), "controller config", nan_to_none=True)
         try:
             result = simulate(plant, ctrl, scenario, progress=False)
             record["status"] = "completed"
@@ -212,22 +212,6 @@ def run_one(spec: RunSpec, out_dir: str | None = None) -> dict[str, Any]:
         record["traceback"] = traceback.format_exc(limit=5)
     record["wall_time"] = time.perf_counter() - t0
     return record
-
-
-def _jsonable(value: Any) -> Any:
-    if isinstance(value, dict):
-        return {str(k): _jsonable(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_jsonable(v) for v in value]
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    if isinstance(value, np.generic):
-        return value.item()
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    if value is None or isinstance(value, (str, int, float, bool)):
-        return value
-    return repr(value)
 
 
 # ---------------------------------------------------------------------- summary and table
@@ -433,7 +417,7 @@ def run_comparison(
                 rec = {"key": spec.key, "controller": spec.controller,
                        "experiment": spec.experiment, "seed": spec.seed, "status": "error",
                        "error": f"{type(exc).__name__}: {exc}"}
-            rec = _jsonable(rec)
+            rec = jsonable(rec, f"run record {rec.get('key')}", nan_to_none=True)
             (out / "runs" / f"{spec.key}.json").write_text(json.dumps(rec, indent=1))
             records[spec.key] = rec
             _write_report(out, specs, records)
@@ -461,7 +445,7 @@ def _write_report(out: Path, specs: Sequence[RunSpec], records: dict[str, Any]) 
     doc = {"format": "nfdi.comparison", "runs_planned": len(specs), "runs_done": len(recs),
            "perturbation": _PERTURBATION, "summary": rows, "records": recs}
     tmp = out / "comparison.json.tmp"
-    tmp.write_text(json.dumps(_jsonable(doc), indent=1))
+    tmp.write_text(json.dumps(jsonable(doc, "comparison.json", nan_to_none=True), indent=1))
     tmp.replace(out / "comparison.json")
     (out / "comparison.md").write_text(
         f"# nfdi comparison ({len(recs)}/{len(specs)} runs)\n\n"

@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from nfdi.errors import ConfigError, ShapeError
-from nfdi.sim.result import Result
+from nfdi.sim.result import Result, jsonable
 from nfdi.sim.scenario import Scenario
 
 __all__ = [
@@ -220,7 +220,7 @@ def compute_metrics(result: Result, scenario: Scenario | None = None) -> dict[st
         metrics["dnf_state"] = {
             name: window_stats(t[:-1], e_hat, a, b) for name, (a, b) in spans.items()
         } if e_hat.shape[0] else None
-    return _finite_or_none(metrics)
+    return jsonable(metrics, "metrics", nan_to_none=True)
 
 
 def one_step_prediction_error(result: Result, robot: Any, *,
@@ -256,7 +256,7 @@ def one_step_prediction_error(result: Result, robot: Any, *,
         dv[k] = delta * np.linalg.solve(D, r[k])
     dq = result.q[1:] - result.q[:-1] - delta * result.qd[:-1]
     norm_tau = float(np.linalg.norm(tau))
-    return _finite_or_none({
+    return jsonable({
         "steps": K,
         "torque_rms": np.sqrt(np.mean(r**2, axis=0)).tolist(),
         "torque_max": np.max(np.abs(r), axis=0).tolist(),
@@ -265,18 +265,7 @@ def one_step_prediction_error(result: Result, robot: Any, *,
         "position_rms": np.sqrt(np.mean(dq**2, axis=0)).tolist(),
         "position_max": np.max(np.abs(dq), axis=0).tolist(),
         "relative": float(np.linalg.norm(r) / norm_tau) if norm_tau > 0 else None,
-    })
-
-
-def _finite_or_none(value: Any) -> Any:
-    """Replace NaN/±inf floats by None, recursively (strict JSON)."""
-    if isinstance(value, dict):
-        return {k: _finite_or_none(v) for k, v in value.items()}
-    if isinstance(value, list):
-        return [_finite_or_none(v) for v in value]
-    if isinstance(value, float) and not np.isfinite(value):
-        return None
-    return value
+    }, "prediction error", nan_to_none=True)
 
 
 def _windows(t_end: float, disturbances: list[tuple[float, float]]) -> dict[str, tuple]:

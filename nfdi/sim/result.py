@@ -25,6 +25,7 @@ File format: a NumPy ``.npz`` archive holding the arrays and a JSON header (entr
 from __future__ import annotations
 
 import json
+import math
 import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -190,8 +191,13 @@ class Result:
                 raise SerializationError(f"{path} holds an inconsistent Result: {exc}") from exc
 
 
-def jsonable(value: Any, where: str = "value") -> Any:
+def jsonable(value: Any, where: str = "value", *, nan_to_none: bool = False) -> Any:
     """A JSON-serialisable copy of ``value`` (numpy scalars/arrays → lists, tuples → lists).
+
+    Args:
+        value: nested dicts/lists/tuples of numbers, strings, numpy arrays and scalars.
+        where: what ``value`` is, for the error message.
+        nan_to_none: replace NaN and ±inf by None (strict JSON).
 
     Raises:
         SerializationError: naming ``where`` when something cannot be converted.
@@ -209,6 +215,18 @@ def jsonable(value: Any, where: str = "value") -> Any:
         raise TypeError(f"{type(obj).__name__} is not JSON-serialisable")
 
     try:
-        return json.loads(json.dumps(value, default=default, allow_nan=True))
+        out = json.loads(json.dumps(value, default=default, allow_nan=True))
     except (TypeError, ValueError) as exc:
         raise SerializationError(f"{where} is not JSON-serialisable: {exc}") from exc
+    return _finite_or_none(out) if nan_to_none else out
+
+
+def _finite_or_none(value: Any) -> Any:
+    """Replace NaN/±inf floats by None, recursively."""
+    if isinstance(value, dict):
+        return {k: _finite_or_none(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_finite_or_none(v) for v in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value

@@ -95,7 +95,6 @@ def build_controller(name: str, robot: Any, delta: float, args: argparse.Namespa
     """The controller of ``--controller`` for ``robot`` at period δ."""
     import nfdi.control.baselines as bl
 
-    known = robot.perturbed(args.fraction, args.seed) if args.model == "perturbed" else robot
     if name == "dnf":
         from nfdi.control import DNFController, DNFGains
         from nfdi.fuzzy import StateBox, extract_sector_model
@@ -121,6 +120,8 @@ def build_controller(name: str, robot: Any, delta: float, args: argparse.Namespa
             np.full(robot.n, args.velocity_limit)
         return bl.DNNController.for_box(delta, robot.position_lower, robot.position_upper,
                                         -vmax, vmax)
+    # what the model-based baselines know (dnf and dnn build their own knowledge above)
+    known = robot.perturbed(args.fraction, args.seed) if args.model == "perturbed" else robot
     if name == "ct":
         return bl.ComputedTorqueController(known, delta, model_label=args.model)
     if name == "pd":

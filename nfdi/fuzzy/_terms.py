@@ -1,9 +1,7 @@
-"""D(q), C(q, q̇), g(q) of a Robot at one state (hot path) and at many states (THEORY.md §0).
+"""Entries of D(q) and g(q) with their exact position gradients, for the bound search.
 
-Thin delegations to the Robot's unchecked fast paths (``Robot.terms_unchecked``,
-``Robot.coriolis_basis``, ``Robot.sample_terms``; nfdi.robot stays the only module that calls
-Pinocchio): the checked ``Robot.inertia/coriolis/gravity`` cost ~15 µs for ``inertia`` alone
-(it symmetrises a copy), too much for a premise evaluation at every control step. Callers
+Built on the Robot's unchecked fast paths (``Robot.terms_unchecked``, ``Robot.coriolis_basis``,
+``Robot.gravity_jacobian``); nfdi.robot stays the only module that calls Pinocchio. Callers
 validate shapes first.
 """
 
@@ -13,27 +11,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["coriolis_basis", "entry_value_and_gradient", "sample_terms", "terms_at"]
-
-
-def terms_at(robot: Any, q: np.ndarray, v: np.ndarray, need_d: bool, need_c: bool,
-             need_g: bool) -> tuple[np.ndarray | None, np.ndarray | None, np.ndarray | None]:
-    """(D upper triangle valid, C, g) at one state; entries not needed are None.
-
-    The returned arrays are Pinocchio's buffers (valid until the next call on the same data).
-    """
-    return robot.terms_unchecked(q, v, need_d, need_c, need_g)
-
-
-def coriolis_basis(robot: Any, q: np.ndarray) -> np.ndarray:
-    """(n, n, n) array B with B[k] = C(q, e_k), so C(q, q̇) = Σ_k q̇_k B[k] (C is linear in q̇)."""
-    return robot.coriolis_basis(q)
-
-
-def sample_terms(robot: Any, X: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray,
-                                                       np.ndarray]:
-    """D, C, g and the Coriolis basis at every row of X = [q; q̇] (N, 2n) (Robot.sample_terms)."""
-    return robot.sample_terms(X)
+__all__ = ["entry_value_and_gradient"]
 
 
 def entry_value_and_gradient(robot: Any, group: str, a: int, b: int, q: np.ndarray

@@ -20,7 +20,7 @@ import numpy as np
 from scipy.optimize import minimize
 
 from nfdi.errors import ExtractionError
-from nfdi.fuzzy._terms import coriolis_basis, entry_value_and_gradient, terms_at
+from nfdi.fuzzy._terms import entry_value_and_gradient
 from nfdi.fuzzy.box import StateBox
 from nfdi.fuzzy.premises import POSITION, STATE, VELOCITY_LINEAR, EntryPremises, PremiseSet
 
@@ -74,7 +74,7 @@ def _velocity_bound_and_gradient(robot: Any, box: StateBox, a: int, b: int, q: n
     bound is piecewise smooth (kinks where some C_ab(q, e_k) changes sign).
     """
     def bound(qq: np.ndarray) -> float:
-        w = coriolis_basis(robot, qq)[:, a, b]
+        w = robot.coriolis_basis(qq)[:, a, b]
         lo, hi = w * box.v_lower, w * box.v_upper
         return float(np.maximum(lo, hi).sum()) if sign > 0 else -float(np.minimum(lo, hi).sum())
 
@@ -194,7 +194,7 @@ def min_inertia_eigenvalue(robot: Any, box: StateBox, lam_samples: np.ndarray, Q
     zero = np.zeros(box.n)
 
     def lam(q: np.ndarray) -> float:
-        D, _, _ = terms_at(robot, np.ascontiguousarray(q), zero, True, False, False)
+        D, _, _ = robot.terms_unchecked(np.ascontiguousarray(q), zero, True, False, False)
         return float(np.linalg.eigvalsh(D, UPLO="U")[0])
 
     return -_polish(lambda q: -lam(q), Q[j].copy(), box, maxiter, False) if best > 0 else best

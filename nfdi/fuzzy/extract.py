@@ -27,7 +27,6 @@ import numpy as np
 from scipy.linalg import qr
 
 from nfdi.errors import ConfigError, ExtractionError, ShapeError
-from nfdi.fuzzy._terms import sample_terms
 from nfdi.fuzzy.bounds import min_inertia_eigenvalue, premise_bounds
 from nfdi.fuzzy.box import StateBox
 from nfdi.fuzzy.certificate import compute_certificate
@@ -211,7 +210,7 @@ def extract_sector_model(
 
     t = time.perf_counter()
     X = box.sample(int(samples), seed=seed)
-    D, C, g, B = sample_terms(robot, X)
+    D, C, g, B = robot.sample_terms(X)
     timing["terms"] = time.perf_counter() - t
 
     t = time.perf_counter()

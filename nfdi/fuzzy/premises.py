@@ -24,7 +24,6 @@ from typing import Any
 import numpy as np
 
 from nfdi.errors import ConfigError, ExtractionError, SerializationError, ShapeError
-from nfdi.fuzzy._terms import coriolis_basis, terms_at
 
 __all__ = [
     "CallablePremises",
@@ -175,7 +174,7 @@ class EntryPremises(PremiseSet):
         """z(x) (p,): the chosen entries of D(q), C(q, q̇), g(q) at x = [q; q̇]."""
         x = _check_state(x, self.n)
         n = self.n
-        D, C, g = terms_at(self.robot, x[:n], x[n:], self._need["D"], self._need["C"],
+        D, C, g = self.robot.terms_unchecked(x[:n], x[n:], self._need["D"], self._need["C"],
                            self._need["g"])
         z = np.empty(len(self.entries))
         if D is not None:
@@ -202,7 +201,7 @@ class EntryPremises(PremiseSet):
         if not self._need["C"]:
             return out
         for i in range(Q.shape[0]):
-            B = coriolis_basis(self.robot, np.ascontiguousarray(Q[i]))
+            B = self.robot.coriolis_basis(np.ascontiguousarray(Q[i]))
             out[i, self._slot["C"], :] = B.reshape(self.n, -1)[:, self._flat["C"]].T
         return out
 
@@ -271,7 +270,7 @@ class PaperPremises(PremiseSet):
         g = np.empty((samples, 2))
         zero = np.zeros(2)
         for i in range(samples):
-            D, _, gi = terms_at(robot, np.ascontiguousarray(Q[i]), zero, True, False, True)
+            D, _, gi = robot.terms_unchecked(np.ascontiguousarray(Q[i]), zero, True, False, True)
             d12[i] = D[0, 1]
             g[i] = gi
         gnorm = float(np.linalg.norm(robot.gravity_vector)) or 1.0

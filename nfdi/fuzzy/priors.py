@@ -20,7 +20,6 @@ from typing import Any
 import numpy as np
 
 from nfdi.errors import ConfigError
-from nfdi.fuzzy._terms import sample_terms
 from nfdi.fuzzy.extract import GROUPS, _affine_from_groups, _group_matrices, fit_affine
 from nfdi.fuzzy.premises import EntryPremises
 from nfdi.fuzzy.rules import RuleBase
@@ -56,11 +55,11 @@ def physical_priors(model: Any, fraction: float = 0.5, seed: int = 0, *,
     X = model.box.sample(count, seed=model.settings.get("seed", 0))
     prem = model.premises
     if isinstance(prem, EntryPremises):
-        Dn, Cn, gn, _ = sample_terms(model.robot, X)
+        Dn, Cn, gn, _ = model.robot.sample_terms(X)
         Z = prem.from_terms(Dn, Cn, gn)
     else:
         Z = prem.values_batch(X)
-    Dp, Cp, gp, _ = sample_terms(perturbed, X)
+    Dp, Cp, gp, _ = perturbed.sample_terms(X)
     Y = _group_matrices(Dp, Cp, gp)
     groups = np.array(prem.groups)
     coef = {}

@@ -3,12 +3,15 @@
 ``simulate(plant, controller, scenario)`` lets the plant (a Robot with nfdi's RK4 over
 Pinocchio's ABA, or :class:`MuJoCoPlant`) integrate at a fine step, samples the controller
 every δ with zero-order hold, saturates, adds disturbances and payload changes, and returns a
-:class:`Result`; :mod:`nfdi.sim.metrics` turns it into numbers.
+:class:`Result`; :mod:`nfdi.sim.metrics` turns it into numbers. ``simulate_many(plant,
+controllers, scenario)`` (:mod:`nfdi.sim.batch`) runs K controllers on one arm in lock-step,
+the K plants batched through Pinocchio's ``abaInParallel``.
 """
 
 # The old module name nfdi.sim.simulate (an alias of nfdi.sim.closed_loop) is loaded first,
 # so that the function simulate, bound below, owns the attribute nfdi.sim.simulate.
 import nfdi.sim.simulate as _old_module_name  # noqa: F401
+from nfdi.sim.batch import simulate_many
 from nfdi.sim.closed_loop import SimulationInterrupted, simulate
 from nfdi.sim.friction import JointFriction
 from nfdi.sim.mujoco_plant import MuJoCoPlant
@@ -45,4 +48,5 @@ __all__ = [
     "TabulatedReference",
     "paper_experiment",
     "simulate",
+    "simulate_many",
 ]

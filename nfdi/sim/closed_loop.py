@@ -121,7 +121,12 @@ def simulate(
         >>> result.meta["status"], result.t.shape, result.q.shape, result.u.shape
         ('completed', (11,), (11, 2), (10, 2))
     """
-    plant = as_plant(plant)
+    return prepare_run(as_plant(plant), controller, scenario, progress, diagnostics).execute()
+
+
+def prepare_run(plant: Plant, controller: Controller, scenario: Scenario,
+                progress: bool | None, diagnostics: str) -> _Run:
+    """simulate's checks of its arguments, then the run's state (not started)."""
     n = plant.robot.n
     if controller.n != n:
         raise ModelMismatchError(
@@ -143,7 +148,7 @@ def simulate(
     run = run_class(plant, controller, scenario, bool(progress))
     if diagnostics == "full":
         run.monitor = _condition_monitor(controller)
-    return run.execute()
+    return run
 
 
 class _Run:
@@ -196,83 +201,117 @@ class _Run:
 
     # ------------------------------------------------------------------ main loop
     def execute(self) -> Result:
-        sc, ctrl, n, K, S = self.scenario, self.controller, self.n, self.K, self.scenario.substeps
-        plant = self.plant
-        xd0 = self._reference_at(0)[0]
-        x0 = xd0.copy() if sc.x0 is None else np.array(sc.x0, dtype=float)
-        q, v = x0[:n].copy(), x0[n:].copy()
-        self._store_state(0, q, v)
-        plant.reset(x0, sc)
-        rng = np.random.default_rng(sc.seed)
-        noise = np.broadcast_to(np.asarray(sc.sensor_noise, dtype=float), (2 * n,))
-        noisy = bool(np.any(noise > 0))
-        effort = np.asarray(self.robot.effort_limit, dtype=float)
-        clip = sc.saturate and bool(np.any(np.isfinite(effort)))
-        vmax = self.vmax
-        schedule, seg = self.schedule, 0
-        bar = _progress_bar(K, sc.name, self.progress)
-
-        def measure() -> np.ndarray:  # y(k) = x(k) + noise
-            y = np.concatenate([q, v])
-            if noisy:
-                y += noise * rng.standard_normal(2 * n)
-            return y
-
+        """The loop of the module docstring, with this run's plant; the Result."""
+        plant, K = self.plant, self.K
+        plant.reset(self.begin(), self.scenario)
+        bar = _progress_bar(K, self.scenario.name, self.progress)
         try:
             with np.errstate(over="ignore", invalid="ignore"):
-                y = measure()
-                ctrl.reset(y.copy(), xd0)
-                history = collections.deque(maxlen=sc.measurement_delay + 1)  # y(k − d..k)
+                self.start_controller()
                 for k in range(K):
-                    y = measure() if k else y
-                    history.append(y)
-                    seen = history[0]
-                    t0 = time.perf_counter()
-                    xd_k, xd_k1, qdd_k = self._reference_at(k)
-                    u_c = ctrl.step(k, seen.copy(), xd_k, xd_k1, qdd_k)
-                    self.step_time[k] = time.perf_counter() - t0
-                    u_c = np.asarray(u_c, dtype=float)
-                    if u_c.shape != (n,):
-                        raise ShapeError(f"controller {ctrl.name!r} returned a torque of shape "
-                                         f"{u_c.shape} at step {k}; expected ({n},)")
-                    if not np.isfinite(u_c).all():
-                        raise self._diverged(k, f"controller {ctrl.name!r} returned a "
-                                             f"non-finite torque {u_c.tolist()} at step {k}")
-                    u = np.minimum(np.maximum(u_c, -effort), effort) if clip else u_c
-                    sat = clip and bool((u != u_c).any())
-                    ctrl.notify_saturation(sat)
-                    self.saturated[k] = sat
-                    self._record_step(k, u, seen)
-                    # zero-order hold over [kS, (k+1)S) plant steps, split at schedule events
-                    j, j_end = k * S, (k + 1) * S
-                    dist = self._dist_row(k)
-                    while j < j_end:
-                        while schedule[seg][1] <= j:
-                            seg += 1
-                        _, s_end, tau_d, robot = schedule[seg]
-                        m = min(s_end, j_end) - j
-                        tau = u + tau_d if tau_d is not None else u
-                        if tau_d is not None:
-                            dist += tau_d * (m / S)
-                        q, v = plant.advance(tau, m, robot)
-                        j += m
-                    self._store_state(k + 1, q, v)
-                    if not (np.isfinite(q).all() and (np.abs(v) <= vmax).all()):
-                        raise self._diverged(k + 1, self._divergence_message(k + 1, q, v))
-                    self.done = k + 1
+                    u = self.command(k)
+                    q, v = self.q_now, self.v_now
+                    for m, tau_d, robot in self.segments(k):
+                        q, v = plant.advance(u + tau_d if tau_d is not None else u, m, robot)
+                    self.end_period(k, q, v)
                     if bar is not None:
                         bar.update(1)
         except KeyboardInterrupt:
-            partial = self._result(self.done, "interrupted")
-            raise SimulationInterrupted(
-                f"simulation {sc.name!r} interrupted at t = {self.t[self.done]:.3f} s "
-                f"({self.done}/{K} periods); the partial Result is in .partial_result",
-                partial,
-            ) from None
+            raise self.interrupted() from None
         finally:
             if bar is not None:
                 bar.close()
         return self._result(K, "completed")
+
+    # The steps of the loop, one method each (nfdi.sim.batch runs them for K runs at once).
+    def begin(self) -> np.ndarray:
+        """x(0) (stored as state 0), the noise stream, the saturation bounds; returns x(0)."""
+        sc, n = self.scenario, self.n
+        self.xd0 = self._reference_at(0)[0]
+        x0 = self.xd0.copy() if sc.x0 is None else np.array(sc.x0, dtype=float)
+        self.q_now, self.v_now = x0[:n].copy(), x0[n:].copy()
+        self._store_state(0, self.q_now, self.v_now)
+        self.rng = np.random.default_rng(sc.seed)
+        self.noise = np.broadcast_to(np.asarray(sc.sensor_noise, dtype=float), (2 * n,))
+        self.noisy = bool(np.any(self.noise > 0))
+        self.effort = np.asarray(self.robot.effort_limit, dtype=float)
+        self.clip = sc.saturate and bool(np.any(np.isfinite(self.effort)))
+        self.seg = 0  # the schedule segment of the current plant step
+        return x0
+
+    def measure(self) -> np.ndarray:
+        """y(k) = x(k) + noise."""
+        y = np.concatenate([self.q_now, self.v_now])
+        if self.noisy:
+            y += self.noise * self.rng.standard_normal(2 * self.n)
+        return y
+
+    def start_controller(self) -> None:
+        """Measure y(0) and reset the controller at it."""
+        self.y0 = self.measure()
+        self.controller.reset(self.y0.copy(), self.xd0)
+        self.history = collections.deque(maxlen=self.scenario.measurement_delay + 1)
+
+    def command(self, k: int) -> np.ndarray:
+        """Steps 1–3 at t_k: measure, the timed controller step, its checks, saturation, the
+        record of step k; returns the actuator torque u(k)."""
+        ctrl, n = self.controller, self.n
+        y = self.measure() if k else self.y0
+        self.history.append(y)  # y(k − d..k)
+        seen = self.history[0]
+        t0 = time.perf_counter()
+        xd_k, xd_k1, qdd_k = self._reference_at(k)
+        u_c = ctrl.step(k, seen.copy(), xd_k, xd_k1, qdd_k)
+        self.step_time[k] = time.perf_counter() - t0
+        u_c = np.asarray(u_c, dtype=float)
+        if u_c.shape != (n,):
+            raise ShapeError(f"controller {ctrl.name!r} returned a torque of shape "
+                             f"{u_c.shape} at step {k}; expected ({n},)")
+        if not np.isfinite(u_c).all():
+            raise self._diverged(k, f"controller {ctrl.name!r} returned a "
+                                 f"non-finite torque {u_c.tolist()} at step {k}")
+        effort = self.effort
+        u = np.minimum(np.maximum(u_c, -effort), effort) if self.clip else u_c
+        sat = self.clip and bool((u != u_c).any())
+        ctrl.notify_saturation(sat)
+        self.saturated[k] = sat
+        self._record_step(k, u, seen)
+        return u
+
+    def segments(self, k: int) -> list[tuple[int, np.ndarray | None, Any]]:
+        """Step 4's zero-order hold over period k: [(plant steps m, τ_dist or None, robot)],
+        [kS, (k+1)S) split at the schedule's events; records τ_dist's mean over the period."""
+        S = self.scenario.substeps
+        j, j_end, schedule = k * S, (k + 1) * S, self.schedule
+        dist, out = self._dist_row(k), []
+        while j < j_end:
+            while schedule[self.seg][1] <= j:
+                self.seg += 1
+            _, s_end, tau_d, robot = schedule[self.seg]
+            m = min(s_end, j_end) - j
+            if tau_d is not None:
+                dist += tau_d * (m / S)
+            out.append((m, tau_d, robot))
+            j += m
+        return out
+
+    def end_period(self, k: int, q: np.ndarray, v: np.ndarray) -> None:
+        """Store x(k+1) and test it for divergence (DivergenceError)."""
+        self.q_now, self.v_now = q, v
+        self._store_state(k + 1, q, v)
+        if not (np.isfinite(q).all() and (np.abs(v) <= self.vmax).all()):
+            raise self._diverged(k + 1, self._divergence_message(k + 1, q, v))
+        self.done = k + 1
+
+    def interrupted(self) -> SimulationInterrupted:
+        """Ctrl-C: the error holding the finished periods."""
+        K, sc = self.K, self.scenario
+        partial = self._result(self.done, "interrupted")
+        return SimulationInterrupted(
+            f"simulation {sc.name!r} interrupted at t = {self.t[self.done]:.3f} s "
+            f"({self.done}/{K} periods); the partial Result is in .partial_result",
+            partial,
+        )
 
     # ------------------------------------------------------------------ recording
     def _record_step(self, k: int, u: np.ndarray, seen: np.ndarray) -> None:

@@ -20,6 +20,7 @@ ENTRY_POINTS = (
     ("nfdi.fuzzy", "extract_sector_model"),
     ("nfdi.control", "DNFController"),
     ("nfdi.sim", "simulate"),
+    ("nfdi.sim", "simulate_many"),
     ("nfdi.viz", "snapshot"),
     ("nfdi.study", "ArmSetup"),
     ("nfdi.study", "run_many"),

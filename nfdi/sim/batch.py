@@ -153,12 +153,18 @@ def simulate_many(
         SimulationInterrupted: Ctrl-C; ``partial_results`` holds the K Results so far.
 
     Examples:
-        >>> from nfdi.study import ArmSetup
-        >>> from nfdi.sim import simulate_many
-        >>> arm = ArmSetup.paper()
-        >>> scenario = arm.scenario(0.2, experiment=1)
-        >>> runs = simulate_many(arm.robot, [arm.controller("dnf", seed=s) for s in range(3)],
-        ...                      scenario, progress=False)
+        Three prior seeds of DNF on the first 0.2 s of the paper's experiment 1, in one batch:
+
+        >>> from nfdi import Robot
+        >>> from nfdi.control import DNFController, DNFGains
+        >>> from nfdi.fuzzy import extract_sector_model
+        >>> from nfdi.sim import paper_experiment, simulate_many
+        >>> robot = Robot.two_link()
+        >>> model = extract_sector_model(robot, delta=0.02, samples=512)
+        >>> controllers = [DNFController(model, model.rule_priors(0.5, seed=s), DNFGains.tuned())
+        ...                for s in range(3)]
+        >>> scenario = paper_experiment(1).replace(duration=0.2, disturbances=())
+        >>> runs = simulate_many(robot, controllers, scenario, progress=False)
         >>> [r.meta["status"] for r in runs], runs[0].q.shape
         (['completed', 'completed', 'completed'], (11, 2))
     """
@@ -255,7 +261,8 @@ class _Batch:
               U: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Step 4 for all active runs: U held over period k, plus the disturbance."""
         runs = self.runs
-        segments = [runs[i].segments(k) for i in self.active][0]  # every run records τ_dist
+        for i in self.active:  # each run records its τ_dist; the schedule is common
+            segments = runs[i].segments(k)
         for m, tau_d, robot in segments:
             Q, V = self.plant.advance(Q, V, U + tau_d if tau_d is not None else U, m, robot)
         return Q, V

@@ -30,6 +30,7 @@ periods in ``partial_result`` — scripts still stop, and interactive users keep
 from __future__ import annotations
 
 import collections
+import contextlib
 import datetime as _dt
 import itertools
 import platform
@@ -77,6 +78,7 @@ def simulate(
     *,
     progress: bool | None = None,
     diagnostics: str = "basic",
+    blas_threads: int | None = 1,
 ) -> Result:
     """Run ``controller`` on ``plant`` through ``scenario`` and record a :class:`Result`.
 
@@ -93,6 +95,9 @@ def simulate(
             learning law's step-size condition and of (25b)
             (:class:`nfdi.control.conditions.ConditionMonitor`: keys lr_factor,
             lr_factor_global, Y2, c25b_lhs, c25b_rhs; one inertia evaluation per step).
+        blas_threads: BLAS threads while the loop runs (default 1: the loop's arrays are
+            small; a multi-threaded BLAS call on the DNF's weights costs up to 1000 × more on
+            a busy machine, ``benchmarks/blas_threads.py``); ``None`` leaves BLAS as it is.
 
     Returns:
         The Result, ``meta["status"] == "completed"``.
@@ -121,7 +126,9 @@ def simulate(
         >>> result.meta["status"], result.t.shape, result.q.shape, result.u.shape
         ('completed', (11,), (11, 2), (10, 2))
     """
-    return prepare_run(as_plant(plant), controller, scenario, progress, diagnostics).execute()
+    run = prepare_run(as_plant(plant), controller, scenario, progress, diagnostics)
+    with blas_thread_limit(blas_threads):
+        return run.execute()
 
 
 def prepare_run(plant: Plant, controller: Controller, scenario: Scenario,
@@ -149,6 +156,17 @@ def prepare_run(plant: Plant, controller: Controller, scenario: Scenario,
     if diagnostics == "full":
         run.monitor = _condition_monitor(controller)
     return run
+
+
+def blas_thread_limit(count: int | None) -> contextlib.AbstractContextManager[Any]:
+    """A context limiting BLAS to ``count`` threads (``threadpoolctl``); None: no change."""
+    if count is None:
+        return contextlib.nullcontext()
+    if isinstance(count, bool) or not isinstance(count, int) or count < 1:
+        raise ConfigError(f"blas_threads must be an integer ≥ 1 or None, got {count!r}")
+    from threadpoolctl import threadpool_limits
+
+    return threadpool_limits(count, user_api="blas")
 
 
 class _Run:

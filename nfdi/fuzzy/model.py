@@ -24,6 +24,7 @@ from nfdi.fuzzy.certificate import Certificate
 from nfdi.fuzzy.fitting import AffineMaps
 from nfdi.fuzzy.model_file import read_model, save_model
 from nfdi.fuzzy.premises import PremiseSet
+from nfdi.fuzzy.retime import model_at_delta
 from nfdi.fuzzy.rules import RuleBase
 
 __all__ = ["AffineMaps", "SectorModel"]
@@ -121,6 +122,11 @@ class SectorModel:
                 f"the sector model of '{self.robot.name}' was built for δ = {self.delta} s "
                 f"(M = D/δ), but is used with δ = {delta} s; re-extract with delta={delta}"
             )
+
+    def at_delta(self, delta: float) -> SectorModel:
+        """This model at another control period δ (the rules rebuilt, nothing re-extracted:
+        :func:`nfdi.fuzzy.retime.model_at_delta`)."""
+        return model_at_delta(self, delta)
 
     # ------------------------------------------------------------------ priors
     def exact_priors(self) -> RuleBase:

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -170,7 +171,8 @@ class Scenario:
             x(0) = x_d(0).
         reference: the desired trajectory (default :class:`PaperReference`).
         disturbances: external torque windows (added after saturation).
-        payload_changes: plant changes at given times (t = 0 allowed: "from the start").
+        payload_changes: plant changes at given times (t = 0 allowed: "from the start"); a
+            PayloadChange or its dict (``PayloadChange.to_dict``, the JSON of a study spec).
         saturate: clip the commanded torque at the plant's effort limits.
         sensor_noise: standard deviation of white Gaussian noise on the measured x (a scalar
             or one value per state entry, 2n); seeded by ``seed``.
@@ -237,7 +239,8 @@ class Scenario:
                 f"t = {ref_end:g} s; shorten the run or extend the trajectory"
             )
         object.__setattr__(self, "disturbances", tuple(self.disturbances))
-        object.__setattr__(self, "payload_changes", tuple(self.payload_changes))
+        object.__setattr__(self, "payload_changes", tuple(
+            PayloadChange(**p) if isinstance(p, Mapping) else p for p in self.payload_changes))
         for i, d in enumerate(self.disturbances):
             if not isinstance(d, Disturbance):
                 raise ConfigError(f"disturbances[{i}] must be a Disturbance, got {d!r}")

@@ -216,16 +216,21 @@ def is_paper_arm(arm: Any) -> bool:
     return arm_key(arm.robot) == "two_link" and abs(arm.delta - HAND_TUNED_DELTA) < 1e-12
 
 
-def gains_for(arm: Any, controller: str) -> dict[str, Any]:
+def gains_for(arm: Any, controller: str, scale: float | None = None) -> dict[str, Any]:
     """Factory keywords of ``controller`` on ``arm`` (anything with ``robot``, ``box``,
     ``delta``): ``{"gains": DNFGains}`` for ``dnf``; the DNN's without its box (its factory
     places the centres over the arm's own box).
+
+    ``controller`` is a name of :data:`~nfdi.study.gain_rule.FAMILIES` (its own tuned scale,
+    e.g. ``ct-exact``) or a family (``ct``: the scale of its realistic variant,
+    ``ct-perturbed``); ``scale`` overrides the preset's s_c (the tuning search).
     """
-    family = family_of(controller) if controller in FAMILIES else controller
-    if family not in _FAMILY_NAME:
+    name = controller if controller in FAMILIES else _FAMILY_NAME.get(controller)
+    if name is None:
         raise ConfigError(f"no gain preset for controller {controller!r}; known: "
                           f"{', '.join([*_FAMILY_NAME, *FAMILIES])}")
-    gains = rule_gains(arm.robot, arm.box, _FAMILY_NAME[family], arm.delta)
+    family = family_of(name)
+    gains = rule_gains(arm.robot, arm.box, name, arm.delta, scale=scale)
     if family == "dnf":
         return {"gains": gains}
     return {k: v for k, v in gains.items() if k not in ("box", "grid_q", "grid_qv")}

@@ -39,8 +39,9 @@ __all__ = [
     "register_controller",
 ]
 
-#: What a model-based controller knows: the arm with the scenario's payload ("exact"), the
-#: nominal arm, or the arm with perturbed inertial parameters.
+#: What a model-based controller knows: the plant at t = 0, with the scenario's payloads present
+#: from the start ("exact"; a payload added later is unknown to every controller), the nominal
+#: arm, or the arm with perturbed inertial parameters.
 MODEL_KINDS = ("exact", "nominal", "perturbed")
 
 
@@ -71,10 +72,11 @@ class BuildContext:
         """(robot, label) a model-based controller knows, :data:`MODEL_KINDS`."""
         if kind == "nominal":
             return self.arm.robot, "nominal"
-        if kind == "exact":
+        if kind == "exact":  # the plant at t = 0: a later payload change is unknown
             robot = self.arm.robot
             for change in getattr(self.scenario, "payload_changes", ()):
-                robot = change.apply(robot)
+                if change.time <= 0.0:
+                    robot = change.apply(robot)
             return robot, "exact"
         if kind == "perturbed":
             seed = self.prior_seed
@@ -168,9 +170,14 @@ def _merged(name: str, arm: Any, overrides: dict[str, Any]) -> tuple[_Entry, dic
 
 
 def preset_keywords(name: str, arm: Any) -> dict[str, Any]:
-    """The arm's gain presets for ``name``'s factory (empty for a controller without any)."""
+    """The arm's gain presets for ``name`` (an alias gets its own tuned scale where the tuning
+    search tuned it, e.g. ``ct-exact``; empty for a controller without presets)."""
+    from nfdi.study.gain_rule import FAMILIES
+
     entry = _entry(name)
-    return arm.gains(entry.base or entry.name) if entry.presets else {}
+    if not entry.presets:
+        return {}
+    return arm.gains(name if name in FAMILIES else entry.base or entry.name)
 
 
 def controller_delta(name: str, arm: Any, overrides: dict[str, Any] | None = None) -> float:

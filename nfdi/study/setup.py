@@ -71,6 +71,9 @@ class ArmSetup:
         fraction: perturbation of the priors and of the model-based baselines' robot.
         premises: the sector model's premises (``"auto"``, or ``"paper"`` on the two-link arm).
         samples: sample states of the extraction.
+        polish: refine the premise bounds by a local search (``False``: bounds from the
+            samples plus the margin — seconds instead of minutes on a 7-joint arm, for quick
+            checks; the model is still certified on held-out states).
         reference: default reference: a Reference, ``"sine"`` (:meth:`sine` with
             ``amplitude`` and ``frequency``, the default) or ``"paper"`` (two-joint arms).
         amplitude, frequency: of the default sine (rad, rad/s).
@@ -79,7 +82,10 @@ class ArmSetup:
         initial_offset: initial position error on every joint (rad).
         plant_step: RK4 step of the plant (s).
         model_cache: a folder to keep extracted sector models in, keyed by the robot's
-            fingerprint and the extraction settings (``None``: memory only).
+            fingerprint and the extraction settings but not δ (``None``: memory only).
+
+    One extraction serves every δ: the model and the physical priors at another period are
+    the first ones re-timed (:mod:`nfdi.fuzzy.retime`; equal to a fresh extraction).
 
     Examples:
         >>> import nfdi
@@ -105,6 +111,7 @@ class ArmSetup:
         fraction: float = 0.5,
         premises: Any = "auto",
         samples: int = 2048,
+        polish: bool = True,
         reference: Any = "sine",
         amplitude: float = 0.3,
         frequency: float = 1.0,
@@ -126,6 +133,7 @@ class ArmSetup:
         self.fraction = float(fraction)
         self.premises = premises
         self.samples = int(samples)
+        self.polish = bool(polish)
         self.initial_offset = float(initial_offset)
         self.plant_step = float(plant_step)
         self.model_cache = None if model_cache is None else Path(model_cache)
@@ -134,6 +142,7 @@ class ArmSetup:
         self._reference = self._named_reference(reference)
         self._x0 = None if x0 is None else tuple(float(v) for v in x0)
         self._models: dict[float, Any] = {}
+        self._physical: dict[tuple[float, int], Any] = {}  # priors of the first model
         self._perturbed: dict[tuple[float, int], Any] = {}
 
     @classmethod
@@ -169,37 +178,51 @@ class ArmSetup:
         return self.model_at(self.delta)
 
     def model_at(self, delta: float) -> Any:
-        """The sector model at another period δ (for controllers that run faster)."""
+        """The sector model at another period δ (for controllers that run faster): the first
+        model extracted (or loaded), re-timed."""
         key = round(float(delta), 12)
         if key not in self._models:
-            self._models[key] = self._load_or_extract(key)
+            first = next(iter(self._models.values()), None)
+            if first is None:
+                first = self._load_or_extract(key)
+            self._models[key] = first.at_delta(key)
         return self._models[key]
 
-    def _extraction_settings(self, delta: float) -> dict[str, Any]:
+    def _extraction_settings(self) -> dict[str, Any]:
         premises = self.premises if isinstance(self.premises, str) else repr(self.premises)
-        return {"delta": delta, "samples": self.samples, "seed": self.seed,
-                "premises": premises, "box": self.box.to_json()}
+        return {"samples": self.samples, "seed": self.seed, "premises": premises,
+                "box": self.box.to_json(), "polish": self.polish}
+
+    def _cache_path(self) -> Path | None:
+        if self.model_cache is None:
+            return None
+        text = json.dumps(self._extraction_settings(), sort_keys=True)
+        key = hashlib.sha256(text.encode()).hexdigest()[:16]
+        return self.model_cache / f"{self.robot.name}-{self.robot.fingerprint}-{key}.npz"
 
     def _load_or_extract(self, delta: float) -> Any:
         from nfdi.fuzzy import SectorModel, extract_sector_model
+        from nfdi.study.files import atomic_save
 
-        path = None
-        if self.model_cache is not None:
-            text = json.dumps(self._extraction_settings(delta), sort_keys=True)
-            key = hashlib.sha256(text.encode()).hexdigest()[:16]
-            path = self.model_cache / f"{self.robot.name}-{self.robot.fingerprint}-{key}.npz"
-            if path.exists():
-                return SectorModel.load(path, self.robot)
+        path = self._cache_path()
+        if path is not None and path.exists():
+            return SectorModel.load(path, self.robot)
         model = extract_sector_model(self.robot, self.box, delta=delta, samples=self.samples,
-                                     seed=self.seed, premises=self.premises)
+                                     seed=self.seed, premises=self.premises,
+                                     polish=self.polish)
         if path is not None:
             path.parent.mkdir(parents=True, exist_ok=True)
-            model.save(path)
+            atomic_save(path, model.save)  # workers extracting the same arm never clash
         return model
 
     def priors(self, kind: str | None = None, *, fraction: float | None = None,
                seed: int | None = None, delta: float | None = None) -> Any:
-        """DNF priors (:data:`PRIOR_KINDS`; default the setup's) of the model at δ."""
+        """DNF priors (:data:`PRIOR_KINDS`; default the setup's) of the model at δ.
+
+        Physical priors are fitted once per (fraction, seed) on the first model and re-timed.
+        """
+        from nfdi.fuzzy.retime import priors_at_delta
+
         kind = self.prior_kind if kind is None else kind
         fraction = self.fraction if fraction is None else float(fraction)
         seed = self.seed if seed is None else int(seed)
@@ -209,8 +232,14 @@ class ArmSetup:
         if kind == "rule":
             return model.rule_priors(fraction, seed)
         if kind == "physical":
-            return model.physical_priors(fraction, seed)
+            return priors_at_delta(self._physical_priors(fraction, seed), model)
         raise ConfigError(f"priors must be one of {', '.join(PRIOR_KINDS)}; got {kind!r}")
+
+    def _physical_priors(self, fraction: float, seed: int) -> Any:
+        if (fraction, seed) not in self._physical:
+            first = self.model_at(self.delta)
+            self._physical[(fraction, seed)] = first.physical_priors(fraction, seed)
+        return self._physical[(fraction, seed)]
 
     def perturbed_robot(self, seed: int | None = None, fraction: float | None = None) -> Any:
         """``robot.perturbed(fraction, seed)`` (cached): what an imprecise model knows."""

@@ -5,9 +5,10 @@
     nfdi bench --arms ur5 panda my_arm.urdf --controllers dnf ct-perturbed --seeds 3
     nfdi bench --retune --arms ur5 --out tuning        # re-run the gain tuning search
 
-Runs are written to OUT/runs/ as they finish; run the same command again to resume after an
-interrupt. Writes OUT/runs.csv, summary.csv, leaderboard.md, leaderboard.tex, report.html and
-step_times.json (median controller step time from a separate single-process pass).
+Runs (record + Result) are written to OUT/runs/ as they finish, through the study layer's
+run_many; run the same command again to resume after an interrupt. Writes OUT/runs.csv,
+summary.csv, leaderboard.md, leaderboard.tex, report.html and step_times.json (median
+controller step time from a separate single-process pass).
 """
 
 from __future__ import annotations
@@ -34,7 +35,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--controllers", nargs="+", default=None, help="registry names "
                    "(default: all 11; quick tier: dnf ct-perturbed pd-g)")
     p.add_argument("--scenarios", nargs="+", default=None,
-                   help="nominal payload friction noise delay delta-sweep (default: all; "
+                   help="nominal payload friction noise delay delta-sweep mujoco (default: all; "
                    "quick tier: nominal payload)")
     p.add_argument("--seeds", type=int, default=None, help="seeds per cell (5; quick: 2)")
     p.add_argument("--tier", choices=("quick", "full"), default="full",
@@ -79,7 +80,7 @@ def run(args: argparse.Namespace) -> int:
                        duration=args.duration)
     t0 = time.perf_counter()
     if args.report_only:
-        records = [r for r in (bench._load(out / "runs" / f"{s.key}.json") for s in specs) if r]
+        records = bench.load_records(specs, out)
     else:
         records = bench.run_bench(specs, out, workers=args.workers, executor=_executor(args),
                                   resume=not args.no_resume)
@@ -93,7 +94,7 @@ def run(args: argparse.Namespace) -> int:
     if not args.no_timing and not args.report_only:
         arms = sorted({s.arm for s in specs}, key=[s.arm for s in specs].index)
         ctrls = sorted({s.controller for s in specs}, key=[s.controller for s in specs].index)
-        table = bench.step_times(arms, ctrls, cache=str(out / "models"),
+        table = bench.step_times(arms, ctrls, cache=out / "models",
                                  polish=all(s.polish for s in specs))
         (out / "step_times.json").write_text(json.dumps(table, indent=1))
     if (out / "step_times.json").exists():

@@ -34,8 +34,8 @@ def write_outputs(records: Sequence[dict[str, Any]], out: str | Path, *, header:
                   figures: bool = True, snapshots: bool = False) -> dict[str, Path]:
     """Write every output of a suite from its run records; returns {name: path}.
 
-    ``snapshots``: also re-simulate and write the 3-D snapshots (:func:`write_snapshots`),
-    linked from report.html.
+    ``snapshots``: also write the 3-D snapshots of the saved median runs
+    (:func:`write_snapshots`), linked from report.html.
     """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -68,47 +68,46 @@ def write_outputs(records: Sequence[dict[str, Any]], out: str | Path, *, header:
 def write_snapshots(records: Sequence[dict[str, Any]], out: str | Path, *,
                     max_mb: float = 3.0) -> list[tuple[str, str, Path]]:
     """Offline 3-D snapshots (``nfdi snapshot``'s HTML) of the nominal scenario's median run of
-    DNF and of the best non-oracle baseline on each arm, re-simulated from their specs.
+    DNF and of the best non-oracle baseline on each arm, from their saved Results
+    (``out/runs/<key>.npz``).
 
     Returns (arm, controller, path) for each file written to ``out/snapshots/``.
     """
-    from dataclasses import fields
-
-    from nfdi.sim.simulate import simulate
-    from nfdi.study import bench
-    from nfdi.study.leaderboard import ORACLES
-    from nfdi.study.tuning_arm import TuningArm
+    from nfdi.sim.result import Result
+    from nfdi.study.bench import _robot
     from nfdi.viz.meshcat_html import snapshot
 
     folder = Path(out) / "snapshots"
     folder.mkdir(parents=True, exist_ok=True)
-    names = {f.name for f in fields(bench.BenchSpec)}
     written = []
+    for arm, rec in _snapshot_runs(records):
+        npz = Path(out) / "runs" / f"{rec['key']}.npz"
+        if not npz.exists():
+            continue
+        path = folder / f"{arm}-{rec['controller']}.html"
+        snapshot(Result.load(npz), path, robot=_robot(arm), fps=15.0,
+                 max_bytes=int(max_mb * 1e6),
+                 title=f"nfdi bench — {arm} — {rec['controller']} (median run)")
+        written.append((arm, rec["controller"], path))
+    return written
+
+
+def _snapshot_runs(records: Sequence[dict[str, Any]]) -> list[tuple[str, dict[str, Any]]]:
+    """(arm, median run) of DNF and of the best non-oracle baseline, nominal, default δ."""
+    from nfdi.study.leaderboard import ORACLES
+
+    chosen = []
     cells = [c for c in cells_of(records) if c.scenario == "nominal"]
     for arm in sorted({c.arm for c in cells}):
         mine = [c for c in cells if c.arm == arm and abs(c.delta - _default(records, arm)) < 1e-12]
         rivals = sorted((c for c in mine if c.controller not in ORACLES and c.controller != "dnf"
                          and not c.failed and c.score.mean is not None),
                         key=lambda c: c.score.mean)
-        chosen = [c for c in mine if c.controller == "dnf"] + rivals[:1]
-        for cell in chosen:
+        for cell in [c for c in mine if c.controller == "dnf"] + rivals[:1]:
             rec = median_run(records, cell)
-            if rec is None:
-                continue
-            spec = bench.BenchSpec(**{k: rec[k] for k in names if k in rec})
-            tarm = TuningArm.load(spec.arm)
-            delta = tarm.delta if spec.delta is None else spec.delta
-            run_delta = 0.001 if spec.controller.endswith("-1ms") else delta
-            ctrl = tarm.controller(spec.controller, seed=spec.seed, delta=delta,
-                                   polish=spec.polish)
-            scen = bench.bench_scenario(tarm, spec.scenario, run_delta, spec.seed or 0,
-                                        spec.duration)
-            result = simulate(tarm.robot, ctrl, scen, progress=False)
-            path = folder / f"{arm}-{spec.controller}.html"
-            snapshot(result, path, robot=tarm.robot, fps=15.0, max_bytes=int(max_mb * 1e6),
-                     title=f"nfdi bench — {arm} — {spec.controller} (median run)")
-            written.append((arm, spec.controller, path))
-    return written
+            if rec is not None:
+                chosen.append((arm, rec))
+    return chosen
 
 
 def _default(records: Sequence[dict[str, Any]], arm: str) -> float:

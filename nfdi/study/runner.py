@@ -42,7 +42,7 @@ from typing import Any
 
 from nfdi.errors import ConfigError, DivergenceError
 
-__all__ = ["TIMING_FIELDS", "RunSpec", "default_executor", "run_many", "run_spec"]
+__all__ = ["TIMING_FIELDS", "RunSpec", "build_run", "default_executor", "run_many", "run_spec"]
 
 #: Record fields that depend on the machine's speed (everything else is reproducible).
 TIMING_FIELDS = ("wall_time", "started", "step_time")
@@ -126,6 +126,7 @@ def _hashed_fields(spec: RunSpec) -> dict[str, Any]:
 
     arm = _parent_arm(spec)
     doc = spec.to_dict()
+    doc["arm"].pop("model_cache", None)  # where models are kept does not change a run
     doc["plant"] = PlantSpec.from_dict(dict(spec.plant)).to_dict()  # defaults spelled out
     presets = {k: (v.to_dict() if hasattr(v, "to_dict") else v)
                for k, v in preset_keywords(spec.controller, arm).items()}
@@ -184,6 +185,21 @@ def _plant(arm: Any, plant: Mapping[str, Any]) -> Any:
     return build_plant(PlantSpec.from_dict(dict(plant)), arm.robot)
 
 
+def build_run(spec: RunSpec, key: str = "") -> tuple[Any, Any, Any, Any]:
+    """(arm, scenario, controller, plant) of a spec, as a worker builds them (this thread's
+    ArmSetup; the scenario's name is ``key``)."""
+    from nfdi.study.registry import controller_delta
+
+    arm = _thread_arm(spec)
+    delta = controller_delta(spec.controller, arm, dict(spec.overrides))
+    fields = {"delta": delta, "seed": 0 if spec.seed is None else spec.seed,
+              "name": key or spec.name, **dict(spec.scenario)}
+    scenario = arm.scenario(fields.pop("duration", None), **fields)
+    controller = arm.controller(spec.controller, seed=spec.seed, scenario=scenario,
+                                **dict(spec.overrides))
+    return arm, scenario, controller, _plant(arm, spec.plant)
+
+
 def run_spec(spec_doc: Mapping[str, Any], key: str, digest: str) -> dict[str, Any]:
     """Run one spec (in a worker): ``{"record": {...}, "result": Result | None}``.
 
@@ -193,7 +209,6 @@ def run_spec(spec_doc: Mapping[str, Any], key: str, digest: str) -> dict[str, An
     from nfdi import __version__
     from nfdi._checks import jsonable
     from nfdi.sim.closed_loop import simulate
-    from nfdi.study.registry import controller_delta
 
     spec = RunSpec.from_dict(spec_doc, key)
     record: dict[str, Any] = {**dict(spec.labels), "key": key, "controller": spec.controller,
@@ -203,17 +218,11 @@ def run_spec(spec_doc: Mapping[str, Any], key: str, digest: str) -> dict[str, An
     t0 = time.perf_counter()
     result = None
     try:
-        arm = _thread_arm(spec)
-        delta = controller_delta(spec.controller, arm, dict(spec.overrides))
-        fields = {"delta": delta, "seed": 0 if spec.seed is None else spec.seed, "name": key,
-                  **dict(spec.scenario)}
-        scenario = arm.scenario(fields.pop("duration", None), **fields)
-        controller = arm.controller(spec.controller, seed=spec.seed, scenario=scenario,
-                                    **dict(spec.overrides))
+        _, scenario, controller, plant = build_run(spec, key)
         record["delta"] = scenario.delta
         record["config"] = jsonable(controller.config(), "controller config", nan_to_none=True)
         try:
-            result = simulate(_plant(arm, spec.plant), controller, scenario, progress=False)
+            result = simulate(plant, controller, scenario, progress=False)
             record["status"] = "completed"
         except DivergenceError as exc:
             result = exc.partial_result
@@ -234,6 +243,9 @@ def run_spec(spec_doc: Mapping[str, Any], key: str, digest: str) -> dict[str, An
 
 # ---------------------------------------------------------------------- executors
 def _exit_with_parent() -> None:  # pool initializer: a daemon thread watches the parent
+    from threadpoolctl import threadpool_limits
+
+    threadpool_limits(1, user_api="blas")  # the pool's processes are the parallelism
     parent = os.getppid()
 
     def watch() -> None:
@@ -246,8 +258,8 @@ def _exit_with_parent() -> None:  # pool initializer: a daemon thread watches th
 
 
 def default_executor(workers: int | None = None) -> cf.ProcessPoolExecutor:
-    """A local process pool of ``workers`` (default ``os.cpu_count()``) processes that exit
-    when the calling process dies (even by ``kill -9``)."""
+    """A local process pool of ``workers`` (default ``os.cpu_count()``) processes, each with
+    one BLAS thread, that exit when the calling process dies (even by ``kill -9``)."""
     count = int(workers or os.cpu_count() or 1)
     if count < 1:
         raise ConfigError(f"workers must be ≥ 1, got {workers}")
@@ -260,7 +272,7 @@ def _paths(out: Path, key: str) -> tuple[Path, Path]:
 
 
 def _finished(out: Path, key: str, digest: str) -> dict[str, Any] | None:
-    """The saved record of a run when its record and Result both load and match ``digest``."""
+    """``{"record", "result"}`` of a saved run when both load and match ``digest``."""
     from nfdi.sim.result import Result
 
     rec_path, npz_path = _paths(out, key)
@@ -273,18 +285,21 @@ def _finished(out: Path, key: str, digest: str) -> dict[str, Any] | None:
     if record.get("status") not in ("completed", "diverged"):
         return None  # failed runs are retried
     try:
-        study = Result.load(npz_path).meta.get("study", {})
+        result = Result.load(npz_path)
     except Exception:  # truncated or corrupt archive: any error of zipfile/zlib/numpy
         return None
-    return record if study.get("digest") == digest and study.get("key") == key else None
+    study = result.meta.get("study", {})
+    if study.get("digest") != digest or study.get("key") != key:
+        return None
+    return {"record": record, "result": result}
 
 
-def _write(out: Path, key: str, outcome: dict[str, Any]) -> None:
+def _write(out: Path, key: str, outcome: dict[str, Any], record_only: bool = False) -> None:
     """Write a finished run: the Result first, then its record (which marks it done)."""
     from nfdi.study.files import atomic_save, atomic_write_text
 
     rec_path, npz_path = _paths(out, key)
-    if outcome.get("result") is not None:
+    if outcome.get("result") is not None and not record_only:
         atomic_save(npz_path, outcome["result"].save)
     atomic_write_text(rec_path, json.dumps(outcome["record"], indent=1))
 
@@ -301,6 +316,33 @@ def _check_keys(specs: list[RunSpec]) -> list[str]:
     return keys
 
 
+@dataclass
+class _Study:
+    """What one :func:`run_many` call writes, shows and calls back."""
+
+    out: Path | None
+    resume: bool
+    progress: bool | None
+    on_record: Callable[[dict[str, Any]], None] | None
+    summarize: Callable[[Any, dict[str, Any]], dict[str, Any]] | None
+    desc: str
+
+    def summarized(self, outcome: dict[str, Any]) -> bool:
+        """Add ``record["summary"]`` from the Result; whether the record changed."""
+        record, result = outcome["record"], outcome.get("result")
+        if self.summarize is None or result is None or "summary" in record:
+            return False
+        from nfdi._checks import jsonable
+
+        record["summary"] = jsonable(self.summarize(result, record),
+                                     f"summary of run {record.get('key')}", nan_to_none=True)
+        return True
+
+    def emit(self, record: dict[str, Any]) -> None:
+        if self.on_record is not None:
+            self.on_record(record)
+
+
 def run_many(
     specs: Iterable[RunSpec],
     *,
@@ -311,6 +353,7 @@ def run_many(
     workers: int | None = None,
     wait: bool = False,
     on_record: Callable[[dict[str, Any]], None] | None = None,
+    summarize: Callable[[Any, dict[str, Any]], dict[str, Any]] | None = None,
     desc: str = "nfdi study",
 ) -> list[dict[str, Any]]:
     """Run every spec and return their records, in the order of ``specs``.
@@ -328,6 +371,9 @@ def run_many(
         wait: when another study holds ``out``, wait for it instead of refusing.
         on_record: called in this process with each record as it is written (and with the
             resumed ones first).
+        summarize: ``summarize(result, record) -> dict``, called in this process on each
+            finished run's Result; its answer is kept as ``record["summary"]`` (a resumed
+            record without one gets it from its saved Result, nothing is re-run).
         desc: the progress bar's label.
 
     Raises:
@@ -349,27 +395,37 @@ def run_many(
     specs = list(specs)
     keys = _check_keys(specs)
     folder = None if out is None else prepare_out_dir(out)
+    study = _Study(folder, resume, progress, on_record, summarize, desc)
     if folder is None:
-        return _run(specs, keys, None, executor, resume, progress, workers, on_record, desc)
+        return _run(specs, keys, study, executor, workers)
     (folder / "runs").mkdir(exist_ok=True)
     with FolderLock(folder, wait=wait):
-        return _run(specs, keys, folder, executor, resume, progress, workers, on_record, desc)
+        return _run(specs, keys, study, executor, workers)
 
 
-def _run(specs: list[RunSpec], keys: list[str], out: Path | None, executor: cf.Executor | None,
-         resume: bool, progress: bool | None, workers: int | None,
-         on_record: Callable[[dict[str, Any]], None] | None, desc: str) -> list[dict[str, Any]]:
-    digests = [s.digest for s in specs]
+def _resumed(specs: list[RunSpec], keys: list[str], digests: list[str],
+             study: _Study) -> dict[str, dict[str, Any]]:
+    """The records of the runs already finished in ``study.out`` (summarized if asked)."""
     records: dict[str, dict[str, Any]] = {}
-    if out is not None and resume:
-        for key, digest in zip(keys, digests, strict=True):
-            done = _finished(out, key, digest)
-            if done is not None:
-                records[key] = done
-                if on_record is not None:
-                    on_record(done)
+    if study.out is None or not study.resume:
+        return records
+    for key, digest in zip(keys, digests, strict=True):
+        done = _finished(study.out, key, digest)
+        if done is None:
+            continue
+        if study.summarized(done):
+            _write(study.out, key, done, record_only=True)
+        records[key] = done["record"]
+        study.emit(done["record"])
+    return records
+
+
+def _run(specs: list[RunSpec], keys: list[str], study: _Study, executor: cf.Executor | None,
+         workers: int | None) -> list[dict[str, Any]]:
+    digests = [s.digest for s in specs]
+    records = _resumed(specs, keys, digests, study)
     todo = [i for i, k in enumerate(keys) if k not in records]
-    bar = _progress_bar(len(specs), len(records), progress, desc)
+    bar = _progress_bar(len(specs), len(records), study.progress, study.desc)
     own = executor is None and bool(todo)
     pool = default_executor(workers) if own else executor
     futures: dict[cf.Future, int] = {}
@@ -380,12 +436,12 @@ def _run(specs: list[RunSpec], keys: list[str], out: Path | None, executor: cf.E
         for fut in cf.as_completed(futures):
             i = futures[fut]
             outcome = _outcome(fut, specs[i], keys[i], digests[i])
-            if out is not None:
-                _write(out, keys[i], outcome)
+            study.summarized(outcome)
+            if study.out is not None:
+                _write(study.out, keys[i], outcome)
             records[keys[i]] = outcome["record"]
             failed += outcome["record"]["status"] == "error"
-            if on_record is not None:
-                on_record(outcome["record"])
+            study.emit(outcome["record"])
             if bar is not None:
                 bar.set_postfix(failed=failed, refresh=False)
                 bar.update(1)

@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import datetime as _dt
+import functools
 import json
 import math
 import time
@@ -73,26 +74,23 @@ SEEDED = frozenset({"dnf", "ct-perturbed", "dct-perturbed", "slotine-li"})
 _SETTLE = 1.0  # s: metrics after the first second
 
 
-def tuning_reference(robot: Any, q_centre: np.ndarray) -> Any:
-    """The tuning reference (module docstring)."""
+def tuning_reference(arm: Any) -> Any:
+    """The tuning reference of an :class:`~nfdi.study.setup.ArmSetup` (module docstring)."""
     from nfdi.sim.reference import SinusoidReference
 
+    robot = arm.robot
     lo, hi = robot.position_lower, robot.position_upper
     half = np.where(np.isfinite(hi - lo), 0.5 * (hi - lo), np.inf)
     amp = np.minimum(0.2, 0.4 * half)
     phases = np.linspace(np.pi / 2, 0.0, robot.n)
-    return SinusoidReference(amp, np.full(robot.n, 1.7), phases=phases, offsets=q_centre)
+    centre = np.where(np.isfinite(lo + hi), 0.5 * (lo + hi), 0.0)
+    return SinusoidReference(amp, np.full(robot.n, 1.7), phases=phases, offsets=centre)
 
 
-def tuning_scenario(robot: Any, delta: float, seed: int, q_centre: np.ndarray) -> Any:
-    """The tuning scenario of ``robot`` at δ with noise-free measurements (``seed`` recorded)."""
-    from nfdi.sim.scenario import Scenario
-
-    ref = tuning_reference(robot, q_centre)
-    q0, v0, _ = ref(0.0)
-    q0 = np.clip(q0 + 0.1, robot.position_lower, robot.position_upper)
-    return Scenario(duration=TUNING_DURATION, delta=delta, x0=tuple(np.concatenate([q0, v0])),
-                    reference=ref, saturate=True, seed=seed, name=f"tuning-{robot.name}")
+def tuning_scenario(arm: Any, seed: int) -> Any:
+    """The tuning scenario of an ArmSetup at its δ, noise-free (``seed`` recorded)."""
+    return arm.scenario(TUNING_DURATION, reference=tuning_reference(arm), saturate=True,
+                        seed=seed, name=f"tuning-{arm.robot.name}")
 
 
 def run_metrics(result: Any, diverged: bool) -> dict[str, Any]:
@@ -108,19 +106,29 @@ def run_metrics(result: Any, diverged: bool) -> dict[str, Any]:
 
 
 def _candidate_runs(arm: Any, controller: str, scale: float) -> list[dict[str, Any]]:
-    from nfdi.sim.simulate import simulate
+    from nfdi.sim.closed_loop import simulate
+    from nfdi.study.presets import gains_for
 
     seeds = TUNING_SEEDS if controller in SEEDED else (None,)
+    gains = gains_for(arm, controller, scale)
     runs = []
     for seed in seeds:
-        ctrl = arm.controller(controller, seed=seed, scale=scale)
-        scenario = tuning_scenario(arm.robot, arm.delta, seed or 0, arm.q_centre)
+        scenario = tuning_scenario(arm, seed or 0)
+        ctrl = arm.controller(controller, seed=seed, scenario=scenario, **gains)
         try:
             result, diverged = simulate(arm.robot, ctrl, scenario, progress=False), False
         except DivergenceError as exc:
             result, diverged = exc.partial_result, True
         runs.append({"seed": seed, **run_metrics(result, diverged)})
     return runs
+
+
+@functools.lru_cache(maxsize=16)
+def _tuning_arm(name: str) -> Any:
+    """The ArmSetup of a suite arm with its defaults (one per process)."""
+    from nfdi.study.setup import ArmSetup
+
+    return ArmSetup(name)
 
 
 def _candidate_summary(scale: float, runs: list[dict[str, Any]]) -> dict[str, Any]:
@@ -146,10 +154,8 @@ def choose(table: list[dict[str, Any]]) -> dict[str, Any]:
 
 def tune_one(arm_name: str, controller: str) -> dict[str, Any]:
     """The search for one (arm, controller): every candidate, the chosen scale, provenance."""
-    from nfdi.study.tuning_arm import TuningArm
-
     t0 = time.perf_counter()
-    arm = TuningArm.load(arm_name)
+    arm = _tuning_arm(arm_name)
     family_of(controller)
     table = [_candidate_summary(s, _candidate_runs(arm, controller, s)) for s in CANDIDATES]
     best = choose(table)

@@ -22,8 +22,9 @@ def test_quick_plan_has_the_stated_size():
 def test_delta_sweep_plans_every_period_and_reuses_the_default():
     """The sweep runs the nominal scenario at each δ; its default-δ runs are the nominal's."""
     specs = plan(["ur5"], ["pd-g", "dnn-1ms"], ["nominal", "delta-sweep"], 2)
-    deltas = sorted(s.delta for s in specs if s.delta is not None)
-    assert deltas == sorted(DELTAS)  # pd-g once per δ; dnn-1ms is not swept
+    deltas = sorted(s.delta for s in specs if s.controller == "pd-g")
+    assert deltas == sorted(DELTAS)  # pd-g once per δ (5 ms: the nominal run's key)
+    assert sum(s.controller == "dnn-1ms" for s in specs) == 1  # dnn-1ms is not swept
     assert sum(s.controller == "dnn-1ms" for s in specs) == 1
 
 
@@ -42,22 +43,26 @@ def test_win_tie_loss_follow_the_intervals():
     assert compare(_cell([], failed=2), _cell([], failed=1)) == "tie"
 
 
-def test_sector_model_at_another_delta_equals_a_fresh_extraction():
-    """Rules and priors re-timed for δ from the default-δ extraction equal a fresh one at δ."""
+def test_arm_model_at_another_delta_equals_a_fresh_extraction():
+    """ArmSetup re-times its one extraction for δ: rules and physical priors equal a fresh
+    extraction (and fit) at δ, and the DNF accepts them."""
+    from nfdi.control.dnf import DNFController
     from nfdi.fuzzy import extract_sector_model
-    from nfdi.study.tuning_arm import TuningArm, _priors, _sector_model
+    from nfdi.study.setup import ArmSetup
 
-    arm = TuningArm.load("two_link")
-    moved = _sector_model("two_link", 0.01)
+    arm = ArmSetup("two_link")
+    arm.priors("physical", seed=3)  # fitted at the arm's δ = 0.02 s, then re-timed
+    moved = arm.model_at(0.01)
     fresh = extract_sector_model(arm.robot, arm.box, delta=0.01, samples=2048, seed=0)
     for name in ("M", "A", "b"):
         np.testing.assert_allclose(getattr(moved.rules, name), getattr(fresh.rules, name),
                                    rtol=1e-12, atol=1e-12)
     assert moved.alpha_M_estimate == pytest.approx(fresh.alpha_M_estimate, rel=1e-12)
-    priors, direct = _priors("two_link", 3, 0.01), fresh.physical_priors(0.5, 3)
+    priors, direct = arm.priors("physical", seed=3, delta=0.01), fresh.physical_priors(0.5, 3)
     for name in ("M", "A", "b"):
         np.testing.assert_allclose(getattr(priors, name), getattr(direct, name), rtol=1e-12,
                                    atol=1e-12)
+    DNFController(moved, priors, arm.gains("dnf")["gains"].replace(delta=0.01))
 
 
 def test_bench_cli_writes_every_output_and_resumes(tmp_path):
@@ -82,16 +87,24 @@ def test_bench_cli_writes_every_output_and_resumes(tmp_path):
 
 
 def test_scenarios_carry_their_documented_stresses():
-    """Payload 20 % of the moving mass at the tool at T/2; friction 0.5 %/1 % of τ_max; noise."""
-    from nfdi.study.bench import bench_scenario, moving_mass
-    from nfdi.study.tuning_arm import TuningArm
+    """Payload 20 % of the moving mass at the tool at T/2; friction 0.5 %/1 % of τ_max; noise;
+    one period of delay; MuJoCo with armature and damping — as the runs build them."""
+    from nfdi.study.bench import BenchSpec, moving_mass
+    from nfdi.study.runner import build_run
 
-    arm = TuningArm.load("two_link")
-    pay = bench_scenario(arm, "payload", 0.02, 0, 10.0).payload_changes[0]
+    def built(scenario, controller="ct-exact"):
+        spec = BenchSpec("two_link", controller, scenario, None, 0.02, 10.0).run_spec()
+        return build_run(spec, spec.key)
+
+    _, scen, ct, _ = built("payload")
+    pay = scen.payload_changes[0]
     assert pay.time == pytest.approx(5.0) and pay.point_mass == pytest.approx(0.2 * 16.25)
-    assert moving_mass(arm.robot) == pytest.approx(16.25)
-    fric = bench_scenario(arm, "friction", 0.02, 0, 10.0).joint_friction
+    assert moving_mass(ct.robot) == pytest.approx(16.25)
+    assert ct.robot.fingerprint == built("nominal")[2].robot.fingerprint  # not told
+    fric = built("friction")[1].joint_friction
     assert fric.viscous == (5.0, 5.0) and fric.coulomb == (10.0, 10.0)
-    noise = bench_scenario(arm, "noise", 0.02, 0, 10.0).sensor_noise
-    assert noise == (1e-4, 1e-4, 1e-3, 1e-3)
-    assert bench_scenario(arm, "delay", 0.02, 0, 10.0).measurement_delay
+    assert built("noise")[1].sensor_noise == (1e-4, 1e-4, 1e-3, 1e-3)
+    assert built("delay")[1].measurement_delay == 1
+    assert built("nominal")[1].saturate and built("delay")[1].saturate
+    plant = built("mujoco")[3]
+    assert type(plant).__name__ == "MuJoCoPlant"

@@ -8,7 +8,6 @@ from nfdi.errors import ConfigError
 from nfdi.study.gain_rule import ArmScales, base_bandwidth, derive_gains, rescale_gains
 from nfdi.study.presets import rule_gains
 from nfdi.study.setup import ArmSetup
-from nfdi.study.tuning_arm import TuningArm
 
 # the gain entries of each controller's config() that the rule sets
 _GAIN_KEYS = {
@@ -32,28 +31,59 @@ def _scales(m, effort, gravity=None):
 
 def test_two_link_dnf_gains_are_the_shipped_tuned_set():
     """At δ = 0.02 s the rule gives DNFGains.tuned() exactly on the shipped arm."""
-    arm = TuningArm.load("two_link")
-    assert arm.gains("dnf") == DNFGains.tuned()
+    assert ArmSetup("two_link").gains("dnf")["gains"] == DNFGains.tuned()
+    assert ArmSetup.paper().controller("dnf").gains == DNFGains.tuned()
+
+
+def _class_defaults(name, robot):
+    """The baseline built with its own two-link defaults (the comparison's gains)."""
+    import nfdi.control.baselines as bl
+
+    delta = 0.001 if name.endswith("-1ms") else 0.02
+    if name.startswith("dnn"):
+        return bl.DNNController.two_link(delta)
+    if name.startswith("ct-"):
+        return bl.ComputedTorqueController(robot, delta)
+    if name.startswith("dct-"):
+        return bl.DiscreteComputedTorqueController(robot, delta)
+    if name == "pd-g":
+        return bl.PDGravityController(robot, delta)
+    return bl.SlotineLiController(robot, delta, robot.inertial_parameters())
 
 
 @pytest.mark.parametrize("name", sorted(_GAIN_KEYS))
 def test_two_link_baseline_gains_are_the_comparisons(name):
-    """Every baseline built from the rule has the comparison's gains on the two-link arm."""
-    ours = TuningArm.load("two_link").controller(name, seed=3).config()
-    seed = 3 if "perturbed" in name or "slotine" in name else None
-    theirs = ArmSetup.paper().controller(name, seed=seed).config()  # what compare runs
-    for key in _GAIN_KEYS[name]:
-        assert ours[key] == theirs[key], key
+    """Every baseline built from the presets has its class's two-link gains (what the paper
+    comparison ran with before the rule existed), on ArmSetup("two_link") and on the paper's."""
+    theirs = _class_defaults(name, ArmSetup("two_link").robot).config()
+    for arm in (ArmSetup("two_link"), ArmSetup.paper()):
+        ours = arm.controller(name, seed=3).config()
+        for key in _GAIN_KEYS[name]:
+            assert np.array_equal(np.asarray(ours[key], dtype=object),
+                                  np.asarray(theirs[key], dtype=object)), key
 
 
 def test_explicit_preset_rescales_with_the_base_bandwidth():
     """Halving δ doubles ω (sampling bound): CT K_p × 4, K_v × 2 on the two-link arm."""
-    arm = TuningArm.load("two_link")
-    ct = arm.gains("ct-exact", delta=0.01)
+    arm = ArmSetup("two_link", delta=0.01)
+    ct = arm.gains("ct-exact")
     assert ct["kp"] == (400.0, 400.0) and ct["kv"] == (40.0, 40.0)
-    dnf = arm.gains("dnf", delta=0.01)
+    dnf = arm.gains("dnf")["gains"]
     assert dnf.lam == (46.0, 50.0) and dnf.delta == 0.01
     assert dnf.r0 == pytest.approx((0.091, 0.091))  # r0^(ρ δ/δ0) = r0 at ρ = 2, δ/δ0 = 1/2
+
+
+def test_aliases_get_their_own_tuned_scale():
+    """ct-exact and ct-perturbed are tuned apart (ur5: 2 vs 1.414); the -1ms variants take
+    their base controller's gains at the arm's δ."""
+    from nfdi.study.presets import TUNED
+
+    arm = ArmSetup("ur5")
+    ratio = np.array(arm.gains("ct-exact")["kv"]) / np.array(arm.gains("ct-perturbed")["kv"])
+    expected = TUNED["ur5"]["ct-exact"]["scale"] / TUNED["ur5"]["ct-perturbed"]["scale"]
+    np.testing.assert_allclose(ratio, expected, rtol=2e-3)  # 4 significant digits
+    assert arm.gains("dnn-1ms") == arm.gains("dnn")
+    assert arm.controller("dnn-1ms").delta == 0.001
 
 
 def test_base_bandwidth_is_the_smaller_of_sampling_and_effort_bounds():
@@ -82,7 +112,7 @@ def test_rescale_at_own_delta_is_identity_and_unknown_names_fail():
     arm = _scales([1.0, 1.0], [100.0, 100.0])
     gains = {"kp": (3.0, 4.0), "kd": 1.0}
     assert rescale_gains("pd-g", gains, arm, 0.02, 0.02) == gains
-    two = TuningArm.load("two_link")
+    two = ArmSetup("two_link")
     with pytest.raises(ConfigError, match="no family"):
         rule_gains(two.robot, two.box, "lqr", 0.02)
 

@@ -327,3 +327,24 @@ def test_overrides_refine_the_dnf_preset():
     ctrl = ArmSetup("two_link").controller("dnf", gains={"lam": 5.0})
     assert ctrl.gains.lam == 5.0 and ctrl.gains.r0 == (0.091, 0.091)
 
+
+
+def test_summaries_come_from_saved_results_without_re_running(tmp_path):
+    """summarize= adds record["summary"]; on resume a record without one gets it from its
+    saved Result (the run is not repeated: same wall time)."""
+    specs = [RunSpec("two_link", "pd-g", scenario={"duration": 0.3})]
+    with cf.ThreadPoolExecutor(1) as pool:
+        first = run_many(specs, executor=pool, out=tmp_path, progress=False)[0]
+        assert "summary" not in first
+
+        def peak(result, record):
+            return {"peak_error": float(abs(result.q - result.q_d).max()),
+                    "key": record["key"]}
+
+        again = run_many(specs, executor=pool, out=tmp_path, progress=False,
+                         summarize=peak)[0]
+    assert again["wall_time"] == first["wall_time"]
+    assert again["summary"]["key"] == first["key"]
+    assert 0.0 < again["summary"]["peak_error"] < 0.5
+    saved = json.loads((tmp_path / "runs" / f"{first['key']}.json").read_text())
+    assert saved["summary"] == again["summary"]

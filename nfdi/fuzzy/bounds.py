@@ -4,8 +4,9 @@
   local search over q (L-BFGS-B from the best sample) — samples alone miss the true extremes
   by a few % of the range on 7-DOF arms;
 * velocity-linear premises (C entries, z = w(q)·q̇): per q the exact extremes over the
-  velocity box, Σ_k max/min(w_k v_k^lo, w_k v_k^hi) (asymmetric boxes included), maximised
-  over the sampled q, then polished over q with the velocity at that sample's extreme corner;
+  velocity box, Σ_k max/min(w_k v_k^lo, w_k v_k^hi) (asymmetric boxes included), streamed over
+  chunks of samples and maximised over the sampled q, then polished over q with the velocity
+  at that sample's extreme corner (exact gradients from RNEA derivatives);
 * other premises (user callables): sampled range including velocity-corner states.
 
 Finally every interval is widened on both sides by ``margin`` × its width.
@@ -68,46 +69,122 @@ def _polish(fun: Any, q0: np.ndarray, box: StateBox, maxiter: int, jac: bool) ->
 
 
 def _polish_velocity_entry(robot: Any, box: StateBox, a: int, b: int, q0: np.ndarray,
-                           sign: float, maxiter: int, step: float = 1e-7) -> float:
+                           sign: float, maxiter: int) -> float:
     """max over the box of sign · C_ab(q, q̇), by local search from the sample q0.
 
     The velocity is held at the corner v* that maximizes sign · C_ab(q0, ·) (exact at q0: C is
-    linear in q̇); the search moves q only, on the smooth C_ab(q, v*), with its gradient by
-    forward differences (n + 1 Coriolis matrices per evaluation, against n (n + 1) for the
-    corner maximum's own difference gradient). Every value seen is C_ab at a state of the
-    box, so the result never overstates the true maximum's lower estimate.
+    linear in q̇, and C_ab(q0, e_k) = C(q0, e_b)_ak by the Christoffel symmetry); the search
+    moves q only, on the smooth C_ab(q, v*), with its exact gradient from two RNEA
+    derivatives (:meth:`Robot.coriolis_column_jacobian`). Every value seen is C_ab at a state
+    of the box, so the result never overstates the true maximum.
     """
     q0 = np.ascontiguousarray(q0, dtype=float)
-    w = sign * robot.coriolis_basis(q0)[:, a, b]
+    e_b = np.zeros(box.n)
+    e_b[b] = 1.0
+    w = sign * robot.terms_unchecked(q0, e_b, False, True, False)[1][a]  # C_ab(q0, e_k), k
     v = np.where(w >= 0, box.v_upper, box.v_lower)
 
-    def entry(q: np.ndarray) -> float:
-        return float(robot.terms_unchecked(q, v, False, True, False)[1][a, b])
-
     def fun(q: np.ndarray) -> tuple[float, np.ndarray]:
-        q = np.ascontiguousarray(q, dtype=float)
-        value = entry(q)
-        grad = np.empty(q.shape[0])
-        for k in range(q.shape[0]):
-            h = step if q[k] + step <= box.q_upper[k] else -step
-            qk = q.copy()
-            qk[k] += h
-            grad[k] = (entry(qk) - value) / h
-        return sign * value, sign * grad
+        column, jacobian = robot.coriolis_column_jacobian(np.ascontiguousarray(q), v, b)
+        return sign * float(column[a]), sign * jacobian[a]
 
     return sign * _polish(fun, q0, box, maxiter, True)
 
 
-def premise_bounds(premises: PremiseSet, X: np.ndarray, Z: np.ndarray, B: np.ndarray | None,
-                   box: StateBox, *, margin: float, seed: int, polish: bool = True,
-                   maxiter: int = 30, on_premise: Callable[[int], Any] | None = None
+def _sampled_ranges(premises: PremiseSet, X: np.ndarray, Z: np.ndarray, box: StateBox,
+                    seed: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(lo, hi, arg_lo, arg_hi) of every premise over the samples (velocity box included)."""
+    kinds = np.array(premises.kinds)
+    lo, hi = Z.min(axis=0), Z.max(axis=0)
+    arg_lo, arg_hi = Z.argmin(axis=0), Z.argmax(axis=0)
+    vel = np.flatnonzero(kinds == VELOCITY_LINEAR)
+    if vel.size:
+        vmin, vmax = _velocity_ranges(premises, X[:, :box.n], box, vel)
+        lo[vel], hi[vel] = vmin.min(axis=0), vmax.max(axis=0)
+        arg_lo[vel], arg_hi[vel] = vmin.argmin(axis=0), vmax.argmax(axis=0)
+    state = kinds == STATE
+    if state.any():
+        corners = box.velocity_corners(X[:, :box.n], seed=seed + 1)
+        Zc = premises.values_batch(corners)
+        lo[state] = np.minimum(lo[state], Zc[:, state].min(axis=0))
+        hi[state] = np.maximum(hi[state], Zc[:, state].max(axis=0))
+    return lo, hi, arg_lo, arg_hi
+
+
+#: floats of w(q) (rows × n × p) held at once while streaming the velocity extremes
+_CHUNK_FLOATS = 1 << 20
+
+
+def _velocity_ranges(premises: PremiseSet, Q: np.ndarray, box: StateBox, vel: np.ndarray
+                     ) -> tuple[np.ndarray, np.ndarray]:
+    """Per-sample min and max (N, p_vel) over the velocity box of the premises ``vel``.
+
+    Streamed over chunks of samples: w(q) (rows, n, p) is computed for a few rows at a time
+    (8 MiB), never for all N at once.
+    """
+    N = Q.shape[0]
+    vmin, vmax = np.empty((N, vel.size)), np.empty((N, vel.size))
+    rows = max(1, _CHUNK_FLOATS // (premises.p * box.n))
+    for s in range(0, N, rows):
+        w = np.swapaxes(premises.velocity_gradient(Q[s:s + rows])[:, vel, :], 1, 2)
+        vmin[s:s + rows], vmax[s:s + rows] = velocity_extremes(w, box)
+    return vmin, vmax
+
+
+def _position_objective(premises: PremiseSet, j: int, n: int) -> tuple[Any, bool]:
+    """(fun(q, sign) -> sign·z_j or (sign·z_j, gradient), has_gradient) of a position premise."""
+    if isinstance(premises, EntryPremises):
+        robot, entry = premises.robot, premises.entries[j]
+
+        def exact(q: np.ndarray, sign: float = 1.0) -> tuple[float, np.ndarray]:
+            v, g = entry_value_and_gradient(robot, *entry, q)
+            return sign * v, sign * g
+        return exact, True
+    zeros = np.zeros(n)
+
+    def value(q: np.ndarray, sign: float = 1.0) -> float:
+        return sign * premises.values(np.concatenate([q, zeros]))[j]
+    return value, False
+
+
+def _velocity_objective(premises: PremiseSet, j: int, box: StateBox) -> Any:
+    """fun(q, sign): sign × the velocity-box extreme of a velocity-linear premise at q."""
+    def fun(q: np.ndarray, sign: float = 1.0) -> float:
+        wj = premises.velocity_gradient(q[None, :])[0, j][None, :, None]
+        vmin, vmax = velocity_extremes(wj, box)
+        return float(vmax[0, 0]) if sign > 0 else -float(vmin[0, 0])
+    return fun
+
+
+def _polished_range(premises: PremiseSet, j: int, box: StateBox, q_hi: np.ndarray,
+                    q_lo: np.ndarray, maxiter: int) -> tuple[float, float] | None:
+    """(new_lo, new_hi) of premise j by local searches from its extreme samples, or None."""
+    kind = premises.kinds[j]
+    if kind == VELOCITY_LINEAR and isinstance(premises, EntryPremises):
+        _, a, b = premises.entries[j]
+        robot = premises.robot
+        return (_polish_velocity_entry(robot, box, a, b, q_lo, -1.0, maxiter),
+                _polish_velocity_entry(robot, box, a, b, q_hi, 1.0, maxiter))
+    if kind == POSITION:
+        fun, jac = _position_objective(premises, j, box.n)
+    elif kind == VELOCITY_LINEAR:
+        fun, jac = _velocity_objective(premises, j, box), False
+    else:
+        return None
+    new_hi = _polish(fun, q_hi.copy(), box, maxiter, jac)
+    new_lo = -_polish(lambda q: fun(q, sign=-1.0), q_lo.copy(), box, maxiter, jac)
+    return new_lo, new_hi
+
+
+def premise_bounds(premises: PremiseSet, X: np.ndarray, Z: np.ndarray, box: StateBox, *,
+                   margin: float, seed: int, polish: bool = True, maxiter: int = 30,
+                   on_premise: Callable[[int], Any] | None = None
                    ) -> tuple[np.ndarray, np.ndarray, dict[str, Any]]:
     """Bounds of every premise over ``box``.
 
     Args:
         premises: the premise set.
         X: (N, 2n) sample states; Z: (N, p) premise values there.
-        B: (N, n, n, n) Coriolis basis C(q_i, e_k) at the samples (entry premises), or None.
         box: the state box.
         margin: widening of each interval on both sides, as a fraction of its width.
         seed: seed of the velocity corners used for ``state`` premises.
@@ -120,75 +197,22 @@ def premise_bounds(premises: PremiseSet, X: np.ndarray, Z: np.ndarray, B: np.nda
         local search found (fraction of the sampled range).
     """
     n = box.n
-    N = X.shape[0]
-    kinds = np.array(premises.kinds)
-    lo = Z.min(axis=0)
-    hi = Z.max(axis=0)
-    arg_lo, arg_hi = Z.argmin(axis=0), Z.argmax(axis=0)
-    vel = np.flatnonzero(kinds == VELOCITY_LINEAR)
-    if vel.size:
-        if isinstance(premises, EntryPremises) and B is not None:
-            flat = np.array([a * n + b for g, a, b in premises.entries if g == "C"])
-            w = B.reshape(N, n, n * n)[:, :, flat]  # (N, n, p_C): C_ab(q_i, e_k)
-        else:
-            w = np.swapaxes(premises.velocity_gradient(X[:, :n])[:, vel, :], 1, 2)
-        vmin, vmax = velocity_extremes(w, box)
-        lo[vel], hi[vel] = vmin.min(axis=0), vmax.max(axis=0)
-        arg_lo[vel], arg_hi[vel] = vmin.argmin(axis=0), vmax.argmax(axis=0)
-    state = kinds == STATE
-    if state.any():
-        corners = box.velocity_corners(X[:, :n], seed=seed + 1)
-        Zc = premises.values_batch(corners)
-        lo[state] = np.minimum(lo[state], Zc[:, state].min(axis=0))
-        hi[state] = np.maximum(hi[state], Zc[:, state].max(axis=0))
+    lo, hi, arg_lo, arg_hi = _sampled_ranges(premises, X, Z, box, seed)
     width = hi - lo
     flat_premises = [premises.names[j] for j in np.flatnonzero(~(width > 0))]
     if flat_premises:
         raise ExtractionError(f"premise(s) {flat_premises} are constant over the state box; "
                               "drop them")
     gain = 0.0
-    if polish:
-        zeros = np.zeros(n)
-        entries = premises.entries if isinstance(premises, EntryPremises) else None
-        robot = getattr(premises, "robot", None)
-        for j in range(premises.p):
-            if on_premise is not None and j:
-                on_premise(1)  # premise j − 1 done
-            jac = False
-            if kinds[j] == POSITION and entries is not None:
-                jac = True
-
-                def fun(q, j=j, sign=1.0):
-                    v, g = entry_value_and_gradient(robot, *entries[j], q)
-                    return sign * v, sign * g
-            elif kinds[j] == POSITION:
-                def fun(q, j=j, sign=1.0):
-                    return sign * premises.values(np.concatenate([q, zeros]))[j]
-            elif kinds[j] == VELOCITY_LINEAR and entries is not None:
-                _, ea, eb = entries[j]
-                new_hi = _polish_velocity_entry(robot, box, ea, eb, X[arg_hi[j], :n], 1.0,
-                                                maxiter)
-                new_lo = _polish_velocity_entry(robot, box, ea, eb, X[arg_lo[j], :n], -1.0,
-                                                maxiter)
-                gain = max(gain, (new_hi - hi[j]) / width[j], (lo[j] - new_lo) / width[j])
-                hi[j], lo[j] = max(hi[j], new_hi), min(lo[j], new_lo)
-                continue
-            elif kinds[j] == VELOCITY_LINEAR:
-                def fun(q, j=j, sign=1.0):
-                    wj = premises.velocity_gradient(q[None, :])[0, j][None, :, None]
-                    vmin, vmax = velocity_extremes(wj, box)
-                    return float(vmax[0, 0]) if sign > 0 else -float(vmin[0, 0])
-            else:
-                continue
-            new_hi = _polish(fun, X[arg_hi[j], :n].copy(), box, maxiter, jac)
-            new_lo = -_polish(lambda q, fun=fun: fun(q, sign=-1.0), X[arg_lo[j], :n].copy(),
-                              box, maxiter, jac)
+    for j in range(premises.p) if polish else ():
+        found = _polished_range(premises, j, box, X[arg_hi[j], :n], X[arg_lo[j], :n], maxiter)
+        if found is not None:
+            new_lo, new_hi = found
             gain = max(gain, (new_hi - hi[j]) / width[j], (lo[j] - new_lo) / width[j])
-            hi[j] = max(hi[j], new_hi)
-            lo[j] = min(lo[j], new_lo)
+            lo[j], hi[j] = min(lo[j], new_lo), max(hi[j], new_hi)
         if on_premise is not None:
             on_premise(1)
-        width = hi - lo
+    width = hi - lo
     info = {"polish_gain": float(gain), "margin": float(margin)}
     return lo - margin * width, hi + margin * width, info
 

@@ -90,11 +90,13 @@ def _resolve_premises(robot: Any, premises: Any, n: int) -> PremiseSet | str:
 def extraction_bytes(n: int, samples: int) -> int:
     """Memory (bytes) an extraction of an n-joint arm on ``samples`` states needs.
 
-    The sample arrays (x, D, C, g, the Coriolis basis B (N, n, n, n), the grouped entries,
-    the premise values and the least-squares copies): 8 · N · (2n³ + 6n² + 4n), fitted to the
-    peak traced memory of two-link and UR5 extractions (47 and 657 floats per sample).
+    The sample arrays (x, D, C, g, the grouped entries, the premise values, the per-sample
+    velocity extremes of the C premises and the least-squares copies; the Coriolis basis is
+    streamed, never kept for all samples): 8 · N · (18n² + 8n + 16), an upper envelope of the
+    peak traced memory of two-link, UR5, Panda and chain 8–16 extractions (43 to 2112 floats
+    per sample).
     """
-    return 8 * int(samples) * (2 * n**3 + 6 * n**2 + 4 * n)
+    return 8 * int(samples) * (18 * n**2 + 8 * n + 16)
 
 
 def extract_sector_model(
@@ -195,7 +197,7 @@ def extract_sector_model(
 
     t = time.perf_counter()
     X = box.sample(int(samples), seed=seed)
-    D, C, g, B = robot.sample_terms(X)
+    D, C, g = robot.sample_terms(X)
     timing["terms"] = time.perf_counter() - t
 
     t = time.perf_counter()
@@ -277,7 +279,7 @@ def extract_sector_model(
     bar = _progress_bar(prem.p, f"extract {robot.name}: premise bounds", progress)
     try:
         lower, upper, bound_info = premise_bounds(
-            prem, X, Z, B, box, margin=margin, seed=seed, polish=polish,
+            prem, X, Z, box, margin=margin, seed=seed, polish=polish,
             on_premise=None if bar is None else bar.update)
     finally:
         if bar is not None:

@@ -56,11 +56,11 @@ def physical_priors(model: Any, fraction: float = 0.5, seed: int = 0, *,
     X = model.box.sample(count, seed=model.settings.get("seed", 0))
     prem = model.premises
     if isinstance(prem, EntryPremises):
-        Dn, Cn, gn, _ = model.robot.sample_terms(X)
+        Dn, Cn, gn = model.robot.sample_terms(X)
         Z = prem.from_terms(Dn, Cn, gn)
     else:
         Z = prem.values_batch(X)
-    Dp, Cp, gp, _ = perturbed.sample_terms(X)
+    Dp, Cp, gp = perturbed.sample_terms(X)
     Y = group_matrices(Dp, Cp, gp)
     groups = np.array(prem.groups)
     coef = {}

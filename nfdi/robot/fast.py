@@ -75,6 +75,28 @@ class FastPaths(RobotAttributes):
         dtau = np.array(pin.computeRNEADerivatives(model, data, q, np.zeros(n), e)[0])
         return dtau - pin.computeGeneralizedGravityDerivatives(model, data, q)
 
+    def coriolis_column_jacobian(self, q: np.ndarray, v: np.ndarray, b: int
+                                 ) -> tuple[np.ndarray, np.ndarray]:
+        """C(q, q̇) e_b (n,) and its q-Jacobian ∂(C(q, q̇) e_b)/∂q (n, n) (fresh arrays).
+
+        Pinocchio's C is Christoffel-consistent, C(q, u) w = C(q, w) u, so C(q, q̇) e_b is the
+        polarization ¼ [h(q̇ + e_b) − h(q̇ − e_b)] of the velocity product
+        h(w) = C(q, w) w = rnea(q, w, 0) − g(q). Its q-Jacobian is ¼ the difference of two
+        RNEA q-derivatives (g cancels), and ∂h/∂w = 2 C(q, w) gives the column: two O(n²)
+        passes instead of the n + 1 Coriolis matrices of a difference gradient.
+        """
+        model, data = self.model, self.data
+        zero = np.zeros(self.n)
+        w = np.array(v, dtype=float)
+        w[b] += 1.0
+        dq_plus, dv_plus, _ = pin.computeRNEADerivatives(model, data, q, w, zero)
+        jacobian, column = np.array(dq_plus), np.array(dv_plus[:, b])  # copies: Data's buffers
+        w[b] -= 2.0
+        dq_minus, dv_minus, _ = pin.computeRNEADerivatives(model, data, q, w, zero)
+        jacobian -= dq_minus
+        column += dv_minus[:, b]
+        return 0.25 * column, 0.25 * jacobian
+
     def coriolis_basis(self, q: np.ndarray) -> np.ndarray:
         """B (n, n, n) with B[k] = C(q, e_k), so C(q, q̇) = Σ_k q̇_k B[k] (C is linear in q̇)."""
         n = self.n
@@ -86,28 +108,21 @@ class FastPaths(RobotAttributes):
             e[k] = 0.0
         return out
 
-    def sample_terms(
-        self, X: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """D, C, g and the Coriolis basis at every row of X = [q; q̇] (N, 2n).
+    def sample_terms(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """D, C, g at every row of X = [q; q̇] (N, 2n).
 
         Returns:
-            D (N, n, n) symmetric, C (N, n, n) = C(q_i, q̇_i), g (N, n), B (N, n, n, n) with
-            B[i, k] = C(q_i, e_k).
+            D (N, n, n) symmetric, C (N, n, n) = C(q_i, q̇_i), g (N, n).
         """
         X = np.ascontiguousarray(X, dtype=float)
         N, n = X.shape[0], self.n
         model, data = self.model, self.data
-        D, g = np.empty((N, n, n)), np.empty((N, n))
-        B = np.empty((N, n, n, n))
-        e = np.eye(n)
+        D, C, g = np.empty((N, n, n)), np.empty((N, n, n)), np.empty((N, n))
         for i in range(N):
             q = X[i, :n]
             D[i] = pin.crba(model, data, q)
+            C[i] = pin.computeCoriolisMatrix(model, data, q, X[i, n:])
             g[i] = pin.computeGeneralizedGravity(model, data, q)
-            for k in range(n):
-                B[i, k] = pin.computeCoriolisMatrix(model, data, q, e[k])
         iu = np.triu_indices(n, 1)
         D[:, iu[1], iu[0]] = D[:, iu[0], iu[1]]
-        C = np.einsum("ikab,ik->iab", B, X[:, n:])
-        return D, C, g, B
+        return D, C, g

@@ -6,9 +6,10 @@ import itertools
 
 import numpy as np
 
-from nfdi.fuzzy import StateBox, extract_sector_model
+from nfdi.fuzzy import StateBox, bounds, extract_sector_model
 from nfdi.fuzzy._terms import entry_value_and_gradient
 from nfdi.fuzzy.bounds import velocity_extremes
+from nfdi.fuzzy.premises import EntryPremises
 
 
 def test_velocity_extremes_equal_corner_enumeration():
@@ -34,6 +35,38 @@ def test_entry_gradients_match_finite_differences(panda):
                         - entry_value_and_gradient(panda, group, a, b, q - h * e)[0]) / (2 * h)
                        for e in np.eye(7)])
         np.testing.assert_allclose(grad, fd, atol=1e-7 * max(1.0, np.abs(fd).max()))
+
+
+def test_coriolis_column_jacobian_matches_coriolis_and_differences(panda):
+    """C(q, q̇) e_b by polarization equals Pinocchio's C; its q-Jacobian, central differences.
+
+    Also the Christoffel symmetry the polarization rests on: C(q, e_k)_ab = C(q, e_b)_ak.
+    """
+    rng = np.random.default_rng(5)
+    q, v = rng.uniform(-1, 1, size=7), rng.uniform(-2, 2, size=7)
+    basis = panda.coriolis_basis(q)  # [k, a, b] = C(q, e_k)_ab
+    np.testing.assert_allclose(basis, basis.transpose(2, 1, 0), atol=1e-12)
+    h = 1e-6
+    for b in (0, 3, 6):
+        column, jacobian = panda.coriolis_column_jacobian(q, v, b)
+        np.testing.assert_allclose(column, panda.coriolis(q, v)[:, b], rtol=1e-12, atol=1e-12)
+        fd = np.stack([(panda.coriolis(q + h * e, v)[:, b] - panda.coriolis(q - h * e, v)[:, b])
+                       / (2 * h) for e in np.eye(7)], axis=1)
+        np.testing.assert_allclose(jacobian, fd, atol=1e-7 * max(1.0, np.abs(fd).max()))
+
+
+def test_streamed_velocity_ranges_equal_the_unchunked_extremes(panda, monkeypatch):
+    """Chunks of 3 samples give the same per-sample velocity extremes as all samples at once."""
+    prem = EntryPremises(panda, [("C", 0, 1), ("D", 0, 0), ("C", 5, 2), ("C", 6, 6)])
+    box = StateBox.from_robot(panda)
+    Q = box.sample(10, seed=2)[:, :7]
+    vel = np.array([0, 2, 3])
+    w = np.swapaxes(prem.velocity_gradient(Q)[:, vel, :], 1, 2)
+    expected = velocity_extremes(w, box)
+    monkeypatch.setattr(bounds, "_CHUNK_FLOATS", 3 * prem.p * 7)
+    streamed = bounds._velocity_ranges(prem, Q, box, vel)
+    for got, want in zip(streamed, expected, strict=True):
+        np.testing.assert_array_equal(got, want)
 
 
 def test_polished_bounds_are_the_analytic_extremes(two_link):

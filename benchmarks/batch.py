@@ -17,7 +17,10 @@ and reports runs/s (K / the best wall time of the repeats), the speed-up, CPU ti
 wall times, where the time goes (the controllers' ``step`` from the Results' ``step_time``;
 the plant: time inside ``PinocchioPlant.advance`` / ``BatchedRK4.advance``; the rest: the
 loop's own work — measuring, saturation, recording, diagnostics), and the agreement of the two
-(max |Δq| over the K runs; the largest relative difference of any metric but the step times).
+(max |Δq| over the K runs and how many are within 1e-9; the largest relative difference of
+any metric but the step times), whether ``simulate`` on a ``WorldConventionPlant`` (the ABA in
+the WORLD convention ``abaInParallel`` uses) gives the batch's runs bit for bit, and, as the
+closed loops' own conditioning, how far runs from x(0) + 1e-13 (joint 1) drift from the loop's.
 Writes ``benchmarks/results/batch.json``.
 """
 
@@ -39,7 +42,7 @@ from typing import Any
 import numpy as np
 
 from nfdi.sim import simulate, simulate_many
-from nfdi.sim.batch import BatchedRK4
+from nfdi.sim.batch import BatchedRK4, WorldConventionPlant
 from nfdi.sim.pinocchio_plant import PinocchioPlant
 from nfdi.study import ArmSetup
 
@@ -101,17 +104,34 @@ def _numbers(tree: Any, path: str = "") -> dict[str, Any]:
     return {path: tree}
 
 
-def agreement(batch: list[Any], loop: list[Any], scenario: Any) -> dict[str, Any]:
-    """max |Δq| and the largest relative metric difference (step times left out)."""
-    dq, rel = 0.0, 0.0
+def agreement(batch: list[Any], loop: list[Any], arm: ArmSetup,
+              scenario: Any) -> dict[str, Any]:
+    """The batch against the loop: max |Δq|, how many runs are within 1e-9, the largest
+    relative metric difference (step times left out); whether ``simulate`` on a
+    WorldConventionPlant gives the batch's runs bit for bit; and, as the closed loops' own
+    conditioning, max |Δq| between the loop's runs and runs from x(0) + 1e-13 on joint 1."""
+    dq = [float(np.max(np.abs(b.q - s.q))) for b, s in zip(batch, loop, strict=True)]
+    rel = 0.0
     for b, s in zip(batch, loop, strict=True):
-        dq = max(dq, float(np.max(np.abs(b.q - s.q))))
         mine = _numbers(b.metrics(scenario).to_dict())
         theirs = _numbers(s.metrics(scenario).to_dict())
         for key, value in theirs.items():
             if isinstance(value, float) and math.isfinite(value) and abs(value) > 1e-12:
                 rel = max(rel, abs(mine[key] - value) / abs(value))
-    return {"max_abs_dq": dq, "max_rel_metric": rel}
+    K = len(batch)
+    world = [simulate(WorldConventionPlant(arm.robot), arm.controller("dnf", seed=s), scenario,
+                      progress=False) for s in range(K)]
+    bitwise = all(np.array_equal(b.q, w.q) and np.array_equal(b.u, w.u)
+                  for b, w in zip(batch, world, strict=True))
+    x0 = np.array(scenario.x0)
+    x0[0] += 1e-13
+    nudged = scenario.replace(x0=tuple(x0))
+    cond = [float(np.max(np.abs(simulate(arm.robot, arm.controller("dnf", seed=s), nudged,
+                                         progress=False).q - loop[s].q))) for s in range(K)]
+    return {"max_abs_dq": max(dq), "runs_within_1e-9": sum(d <= 1e-9 for d in dq),
+            "max_rel_metric": rel, "bitwise_equal_to_world_convention_simulate": bitwise,
+            "x0_nudge_1e-13_max_abs_dq": max(cond),
+            "x0_nudge_runs_within_1e-9": sum(d <= 1e-9 for d in cond)}
 
 
 def bench_arm(label: str, arm: ArmSetup, scenario: Any, repeats: int) -> list[dict[str, Any]]:
@@ -122,7 +142,7 @@ def bench_arm(label: str, arm: ArmSetup, scenario: Any, repeats: int) -> list[di
             for mode in (("loop", "batch") if r % 2 == 0 else ("batch", "loop")):
                 runs[mode].append(timed_runs(mode, arm, scenario, K))
         best = {m: min(v, key=lambda x: x["wall"]) for m, v in runs.items()}
-        agree = agreement(best["batch"]["results"], best["loop"]["results"], scenario)
+        agree = agreement(best["batch"]["results"], best["loop"]["results"], arm, scenario)
         row = {"arm": label, "K": K, "duration": scenario.duration,
                "controller_steps": scenario.n_steps, "agreement": agree}
         for mode, rec in best.items():
@@ -141,15 +161,17 @@ def bench_arm(label: str, arm: ArmSetup, scenario: Any, repeats: int) -> list[di
 
 
 def print_row(row: dict[str, Any]) -> None:
-    lo, ba = row["loop"], row["batch"]
+    lo, ba, a = row["loop"], row["batch"], row["agreement"]
     split = "  ".join(f"{m} {1e3 * x['split_per_run']['controller_step']:.1f}/"
                       f"{1e3 * x['split_per_run']['plant']:.1f}/"
                       f"{1e3 * x['split_per_run']['rest']:.1f}"
                       for m, x in (("loop", lo), ("batch", ba)))
     print(f"{row['arm']:<7} {row['K']:>3}  {lo['runs_per_s']:>9.2f}  {ba['runs_per_s']:>9.2f}  "
           f"{row['speedup']:>5.2f}x  {row['speedup_cpu']:>5.2f}x  "
-          f"{row['agreement']['max_abs_dq']:>8.1e}  {row['agreement']['max_rel_metric']:>8.1e}"
-          f"   {split}", flush=True)
+          f"{a['max_abs_dq']:>8.1e} {a['runs_within_1e-9']:>3}/{row['K']:<3} "
+          f"{a['max_rel_metric']:>8.1e}  {a['bitwise_equal_to_world_convention_simulate']!s:>5}"
+          f"  {a['x0_nudge_1e-13_max_abs_dq']:>8.1e} {a['x0_nudge_runs_within_1e-9']:>3}/"
+          f"{row['K']:<3}  {split}", flush=True)
 
 
 def main() -> int:
@@ -176,8 +198,10 @@ def main() -> int:
     }
     print(f"runs/s, one core (load {report['load_average_1min_start']:.2f}); split per run in "
           "ms: controller step / plant / rest")
+    print("max|dq|, ≤1e-9: batch vs loop; world: bitwise equal to simulate on "
+          "WorldConventionPlant; nudge: loop vs loop from x0 + 1e-13")
     print(f"{'arm':<7} {'K':>3}  {'loop r/s':>9}  {'batch r/s':>9}  {'wall':>6}  {'cpu':>6}  "
-          f"{'max|dq|':>8}  {'max rel':>8}")
+          f"{'max|dq|':>8} {'≤1e-9':>7} {'max rel':>8}  {'world':>5}  {'nudge':>8} {'≤1e-9':>7}")
     report["rows"] = [row for label, arm, sc in setups for row in bench_arm(label, arm, sc,
                                                                              repeats)]
     paper64 = next(r for r in report["rows"] if r["arm"] == "paper" and r["K"] == 64)

@@ -14,7 +14,11 @@ per RK4 stage, each run's torque held over δ (zero-order hold) plus the scenari
 Agreement with ``simulate``: the same method, not the same bits. ``abaInParallel`` evaluates
 the articulated-body algorithm in Pinocchio's WORLD convention, ``Robot.aba`` in its LOCAL
 one; the accelerations differ at round-off (~1e-14 relative), so the trajectories agree to
-round-off amplified by the closed loop (``tests/sim/test_sim_batch.py``: ≤ 1e-9 in q).
+round-off amplified by the closed loop (``tests/sim/test_sim_batch.py``: ≤ 1e-9 in q over
+1 s; a sensitive closed loop amplifies any 1e-14 difference, a change of x(0) as well, over
+tens of seconds: ``benchmarks/batch.py`` measures both). ``simulate`` on a
+:class:`WorldConventionPlant` (the ABA in the WORLD convention) reproduces a run of the batch
+bit for bit.
 
 What batches exactly: disturbances and payload changes (the scenario is common to the K
 runs, so the plant's model switches at the same plant step for all of them: one ModelPool
@@ -31,6 +35,7 @@ others go on. The controllers are stepped one by one, each by its own ``step``.
 
 from __future__ import annotations
 
+import functools
 import sys
 from collections.abc import Sequence
 from typing import Any
@@ -41,11 +46,11 @@ from nfdi.control.base import Controller
 from nfdi.errors import ConfigError, DivergenceError
 from nfdi.sim.closed_loop import SimulationInterrupted, _progress_bar, prepare_run
 from nfdi.sim.friction import resolve_friction
-from nfdi.sim.pinocchio_plant import PinocchioPlant, _rk4_matrices
+from nfdi.sim.pinocchio_plant import PinocchioPlant, _rk4_matrices, rk4
 from nfdi.sim.result import Result
 from nfdi.sim.scenario import Scenario
 
-__all__ = ["BatchedRK4", "simulate_many", "unbatchable_feature"]
+__all__ = ["BatchedRK4", "WorldConventionPlant", "simulate_many", "unbatchable_feature"]
 
 
 class BatchedRK4:
@@ -101,6 +106,41 @@ class BatchedRK4:
             c5.dot(flat, out=Z_next.reshape(6, K * n)[:2])
             Z, Z_next = Z_next, Z
         return Z[0].copy(), Z[1].copy()
+
+
+class WorldConventionPlant(PinocchioPlant):
+    """:class:`~nfdi.sim.pinocchio_plant.PinocchioPlant` with the ABA in Pinocchio's WORLD
+    convention, as ``abaInParallel`` evaluates it: ``simulate`` on it gives run i of
+    :func:`simulate_many` bit for bit (to check the batch, or rerun one of its runs alone).
+
+    Args:
+        robot: the simulated arm (an :class:`~nfdi.Robot`).
+    """
+
+    def advance(self, tau: np.ndarray, steps: int, robot: Any) -> tuple[np.ndarray, np.ndarray]:
+        """``steps`` RK4 steps under τ held, the ABA in the WORLD convention; returns (q, q̇).
+
+        Raises:
+            ConfigError: joint friction (not batched, so nothing to reproduce).
+        """
+        if self._friction is not None:
+            raise ConfigError("WorldConventionPlant reproduces simulate_many, which does not "
+                              "batch joint friction (Scenario.joint_friction)")
+        self._q, self._v = rk4(_world_aba(robot), self._q, self._v, tau, self._h, steps,
+                               self._scratch)
+        return self._q, self._v
+
+
+def _world_aba(robot: Any) -> Any:
+    """q̈ = aba(q, q̇, τ) of ``robot`` in Pinocchio's WORLD convention."""
+    import pinocchio as pin
+
+    return functools.partial(_aba_world, pin.aba, robot.model, robot.data, pin.Convention.WORLD)
+
+
+def _aba_world(aba: Any, model: Any, data: Any, convention: Any, q: np.ndarray, v: np.ndarray,
+               tau: np.ndarray) -> np.ndarray:
+    return aba(model, data, q, v, tau, convention)
 
 
 def unbatchable_feature(plant: Any, scenario: Scenario) -> str | None:

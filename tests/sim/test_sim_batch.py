@@ -10,7 +10,7 @@ from sim_testing import ConstantController, PDController
 
 from nfdi.errors import ConfigError, DivergenceError
 from nfdi.sim import Disturbance, JointFriction, simulate, simulate_many
-from nfdi.sim.batch import BatchedRK4
+from nfdi.sim.batch import BatchedRK4, WorldConventionPlant
 from nfdi.sim.pinocchio_plant import rk4
 from nfdi.study import ArmSetup
 
@@ -83,6 +83,22 @@ def test_paper_experiment_batched_equals_separate_runs(paper_arm):
     assert [r.meta["batch"]["index"] for r in batched] == [0, 1, 2, 3]
     assert np.abs(batched[0].tau_dist).max() > 0  # the disturbance acted
     assert not np.array_equal(batched[0].u, batched[1].u)  # the seeds differ
+
+
+def test_batch_is_simulate_on_the_world_convention_plant_bit_for_bit(paper_arm):
+    """The batch's arithmetic is simulate's, the ABA in Pinocchio's WORLD convention: every
+    array equal, with a payload switch and a disturbance inside the run."""
+    scenario = paper_arm.scenario(0.6, experiment=2, payload_switch_time=0.3).replace(
+        disturbances=(Disturbance(0.1, 0.4, (250.0, 125.0)),))
+    seeds = (0, 31)
+    batched = simulate_many(paper_arm.robot, [paper_arm.controller("dnf", seed=s)
+                                              for s in seeds], scenario, progress=False)
+    for seed, b in zip(seeds, batched, strict=True):
+        alone = simulate(WorldConventionPlant(paper_arm.robot),
+                         paper_arm.controller("dnf", seed=seed), scenario, progress=False)
+        for name in ("q", "qd", "u", "tau_dist", "saturated"):
+            assert np.array_equal(getattr(b, name), getattr(alone, name)), name
+        assert all(np.array_equal(v, alone.diagnostics[k]) for k, v in b.diagnostics.items())
 
 
 def test_panda_batched_equals_separate_runs(panda_arm):

@@ -576,7 +576,8 @@ class _SparseRun(_Run):
                                        sc.duration)
 
     def _record_estimate(self, diagnostics_per_step: int) -> int:
-        return record_bytes(self.n, self.rows, diagnostics_per_step) + 9 * self.K
+        # every step's time and saturation flag (8 + 1 B), the streamed metrics' step times (8 B)
+        return record_bytes(self.n, self.rows, diagnostics_per_step) + 17 * self.K
 
     def _sample(self, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
         q_d, qd_d, qdd_d = self.scenario.reference.sample(idx * self.scenario.delta)

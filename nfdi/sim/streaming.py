@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import collections
 import math
+from array import array
 from typing import Any
 
 import numpy as np
@@ -117,7 +118,7 @@ class StreamingMetrics:
         self.u_sq, self.u_max, self.du_sum = np.zeros(n), np.zeros(n), np.zeros(n)
         self.u_prev: np.ndarray | None = None
         self.steps = self.saturated = 0
-        self.step_times: list[float] = []
+        self.step_times = array("d")  # 8 B per step (a list of floats takes 32)
         self.t_first: float | None = None
         self.t_last = 0.0
         self.has_hat = False
@@ -185,7 +186,7 @@ class StreamingMetrics:
             tail_u = np.array([row[2] for row in self.tail])
             last = tail_t[:-1] >= t_end - 10.0 - 1e-9
             du_last = np.abs(np.diff(tail_u[last], axis=0))
-            st = np.array(self.step_times)
+            st = np.frombuffer(self.step_times, dtype=float)
             metrics["torque"] = {"rms": np.sqrt(self.u_sq / self.steps).tolist(),
                                  "peak": self.u_max.tolist()}
             metrics["chattering"] = {

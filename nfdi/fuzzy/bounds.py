@@ -156,6 +156,11 @@ def _velocity_objective(premises: PremiseSet, j: int, box: StateBox) -> Any:
     return fun
 
 
+def _symmetric_velocities(box: StateBox) -> bool:
+    """Whether the velocity box is [−v̄, v̄] exactly."""
+    return bool(np.array_equal(box.v_lower, -box.v_upper))
+
+
 def _polished_range(premises: PremiseSet, j: int, box: StateBox, q_hi: np.ndarray,
                     q_lo: np.ndarray, maxiter: int) -> tuple[float, float] | None:
     """(new_lo, new_hi) of premise j by local searches from its extreme samples, or None."""
@@ -163,8 +168,10 @@ def _polished_range(premises: PremiseSet, j: int, box: StateBox, q_hi: np.ndarra
     if kind == VELOCITY_LINEAR and isinstance(premises, EntryPremises):
         _, a, b = premises.entries[j]
         robot = premises.robot
-        return (_polish_velocity_entry(robot, box, a, b, q_lo, -1.0, maxiter),
-                _polish_velocity_entry(robot, box, a, b, q_hi, 1.0, maxiter))
+        new_hi = _polish_velocity_entry(robot, box, a, b, q_hi, 1.0, maxiter)
+        if _symmetric_velocities(box):  # C(q, −v) = −C(q, v): min is −max, the same search
+            return -new_hi, new_hi
+        return _polish_velocity_entry(robot, box, a, b, q_lo, -1.0, maxiter), new_hi
     if kind == POSITION:
         fun, jac = _position_objective(premises, j, box.n)
     elif kind == VELOCITY_LINEAR:

@@ -35,6 +35,7 @@ from nfdi.fuzzy.fitting import (
     GROUPS,
     affine_from_groups,
     fit_affine,
+    fit_entry_group,
     group_columns,
     group_matrices,
     select_entries,
@@ -239,14 +240,10 @@ def extract_sector_model(
         cols = np.flatnonzero((groups == grp) | (groups == "user"))
         Yg = Y[grp]
         scale = max(float(np.abs(Yg).max(initial=0.0)), np.finfo(float).tiny)
-        c, G, res = fit_affine(Z[:, cols], Yg)
         if picks is not None:  # auto: premises are entries, constants are constants
-            idx, constant = picks[grp]
-            G[:, idx] = np.eye(len(idx))  # cols are exactly this group's premises
-            c[idx] = 0.0
-            G[:, constant] = 0.0
-            c[constant] = Yg[:, constant].mean(axis=0)
-            res = np.abs(Yg - c - Z[:, cols] @ G).max(axis=0)
+            c, G, res = fit_entry_group(Z[:, cols], Yg, *picks[grp])
+        else:
+            c, G, res = fit_affine(Z[:, cols], Yg)
         Gfull = np.zeros((p, Yg.shape[1]))
         Gfull[cols] = G
         coef[grp] = (c, Gfull)

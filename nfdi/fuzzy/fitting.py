@@ -11,10 +11,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import qr
+from scipy.linalg import lstsq, qr
 
-__all__ = ["GROUPS", "AffineMaps", "affine_from_groups", "fit_affine", "group_columns",
-           "group_matrices", "select_entries"]
+__all__ = ["GROUPS", "AffineMaps", "affine_from_groups", "fit_affine", "fit_entry_group",
+           "group_columns", "group_matrices", "select_entries"]
 
 #: the entry groups, in order: vech D, vec C, g.
 GROUPS = ("D", "C", "g")
@@ -109,12 +109,34 @@ def fit_affine(Z: np.ndarray, Y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np
     """
     z_mean = Z.mean(axis=0)
     y_mean = Y.mean(axis=0)
-    if Z.shape[1]:
-        G, *_ = np.linalg.lstsq(Z - z_mean, Y - y_mean, rcond=None)
+    if Z.shape[1]:  # complete orthogonal factorization (gelsy): 2× faster than the SVD's
+        G, *_ = lstsq(Z - z_mean, Y - y_mean, cond=np.finfo(float).eps * max(Z.shape),
+                      lapack_driver="gelsy", check_finite=False)
     else:
         G = np.zeros((0, Y.shape[1]))
     c = y_mean - z_mean @ G
     residual = np.abs(Y - c - Z @ G).max(axis=0)
+    return c, G, residual
+
+
+def fit_entry_group(Z: np.ndarray, Y: np.ndarray, chosen: np.ndarray, constant: np.ndarray
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`fit_affine` of a group whose premises Z are its own entries Y[:, chosen].
+
+    The chosen entries map to themselves (residual 0), the constant ones to their mean;
+    only the other entries are fitted by least squares.
+
+    Returns:
+        (c (k,), G (p, k), residual (k,)) as :func:`fit_affine`.
+    """
+    k = Y.shape[1]
+    c, G, residual = np.zeros(k), np.zeros((Z.shape[1], k)), np.zeros(k)
+    G[np.arange(chosen.size), chosen] = 1.0  # Z's columns are Y's chosen entries, in order
+    c[constant] = Y[:, constant].mean(axis=0)
+    residual[constant] = np.abs(Y[:, constant] - c[constant]).max(axis=0, initial=0.0)
+    others = np.setdiff1d(np.flatnonzero(~constant), chosen)
+    if others.size:
+        c[others], G[:, others], residual[others] = fit_affine(Z, Y[:, others])
     return c, G, residual
 
 

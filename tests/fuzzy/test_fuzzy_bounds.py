@@ -107,3 +107,22 @@ def test_alpha_M_estimate_is_the_two_link_maximum(two_link_model):
     d11 = 10.0 / 12 + 10 * 0.25 + d22 + 6.25 + 2 * h * np.cos(q2)
     lam = 0.5 * (d11 + d22) - np.sqrt(0.25 * (d11 - d22) ** 2 + d12**2)
     np.testing.assert_allclose(two_link_model.alpha_M_estimate, 0.02 / lam.min(), rtol=1e-6)
+
+
+def test_velocity_premise_bounds_symmetric_and_asymmetric_boxes(panda):
+    """C premises: a box [−v̄, v̄] gives lower = −upper (one search serves both); an
+    asymmetric box is searched on both sides, and both bounds hold on dense corner states."""
+    prem = EntryPremises(panda, [("C", 0, 1), ("C", 2, 4), ("C", 5, 3)])
+    v = panda.velocity_limit
+    asymmetric = StateBox.from_robot(panda, velocity=(-0.3 * v, v))
+    for box in (StateBox.from_robot(panda), asymmetric):
+        X = box.sample(256, seed=0)
+        lower, upper, _ = bounds.premise_bounds(prem, X, prem.values_batch(X), box,
+                                                margin=0.05, seed=0)
+        if box is not asymmetric:
+            np.testing.assert_array_equal(lower, -upper)
+            continue
+        assert not np.array_equal(lower, -upper)
+        q = np.random.default_rng(6).uniform(box.q_lower, box.q_upper, size=(2000, 7))
+        Z = prem.values_batch(box.velocity_corners(q, seed=7))
+        assert np.all((Z >= lower) & (Z <= upper))

@@ -1,6 +1,6 @@
 """Batched Monte Carlo: runs/s of ``simulate_many`` beside the one-at-a-time loop of ``simulate``.
 
-    OMP_NUM_THREADS=1 python benchmarks/batch.py [--quick] [--repeats R]
+    OMP_NUM_THREADS=1 python benchmarks/batch.py [--quick] [--repeats R] [--controller-order]
 
 For K = 1, 16, 64 runs of DNF with K different prior seeds (``ArmSetup.controller("dnf",
 seed=s)``) on
@@ -22,6 +22,12 @@ any metric but the step times), whether ``simulate`` on a ``WorldConventionPlant
 the WORLD convention ``abaInParallel`` uses) gives the batch's runs bit for bit, and, as the
 closed loops' own conditioning, how far runs from x(0) + 1e-13 (joint 1) drift from the loop's.
 Writes ``benchmarks/results/batch.json``.
+
+``--controller-order`` measures instead the DNF step alone on Panda (100 steps from the
+reference's states) for K = 1, 4, 16, 64 controllers stepped in lock-step (each once per
+period, as in the batch) and one after the other (each for all its steps), and writes
+``benchmarks/results/batch_controller_order.json``: the cost of the lock-step order when the K
+weight matrices Ŵ (200 KB each on Panda) do not fit in the cache together.
 """
 
 from __future__ import annotations
@@ -47,6 +53,7 @@ from nfdi.sim.pinocchio_plant import PinocchioPlant
 from nfdi.study import ArmSetup
 
 RESULTS = Path(__file__).resolve().parent / "results" / "batch.json"
+ORDER_RESULTS = RESULTS.with_name("batch_controller_order.json")
 SIZES = (1, 16, 64)
 GOAL = 2.0  # throughput at K = 64 on the paper arm, batch ÷ loop
 
@@ -174,13 +181,55 @@ def print_row(row: dict[str, Any]) -> None:
           f"{row['K']:<3}  {split}", flush=True)
 
 
+def controller_order(arm: ArmSetup, steps: int = 100) -> list[dict[str, Any]]:
+    """µs per DNF step, K controllers in lock-step and one after the other."""
+    scenario = arm.scenario(steps * arm.delta)
+    t = np.arange(steps + 1) * scenario.delta
+    q_d, qd_d, qdd_d = scenario.reference.sample(t)
+    xd = np.concatenate([q_d, qd_d], axis=1)
+    x0 = np.array(scenario.x0)
+    rows = []
+    for K in (1, 4, 16, 64):
+        times = {}
+        for order in ("lock-step", "one after the other"):
+            ctrls = [arm.controller("dnf", seed=s) for s in range(K)]
+            for c in ctrls:
+                c.reset(x0.copy(), xd[0].copy())
+            pairs = ([(k, c) for k in range(steps) for c in ctrls] if order == "lock-step"
+                     else [(k, c) for c in ctrls for k in range(steps)])
+            t0 = time.perf_counter()
+            for k, c in pairs:
+                c.step(k, xd[k] + 1e-3, xd[k], xd[k + 1], qdd_d[k])
+            times[order] = (time.perf_counter() - t0) / len(pairs)
+        weights = getattr(ctrls[0], "_W", None)
+        row = {"K": K, "us_per_step": {o: 1e6 * v for o, v in times.items()},
+               "ratio": times["lock-step"] / times["one after the other"],
+               "weight_bytes_each": None if weights is None else int(weights.nbytes)}
+        rows.append(row)
+        print(f"{K:>3}  lock-step {row['us_per_step']['lock-step']:7.1f} µs  one after the "
+              f"other {row['us_per_step']['one after the other']:7.1f} µs  "
+              f"ratio {row['ratio']:.2f}", flush=True)
+    return rows
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="short runs, one repeat")
     parser.add_argument("--repeats", type=int, default=None, help="repeats (default 2)")
+    parser.add_argument("--controller-order", action="store_true",
+                        help="only the DNF step on Panda, lock-step against one at a time")
     args = parser.parse_args()
     repeats = args.repeats or (1 if args.quick else 2)
     warnings.simplefilter("ignore")  # the DNF's once-per-run box notice, K times
+    if args.controller_order:
+        load = os.getloadavg()[0]
+        print(f"DNF step on Panda, µs per step (load {load:.2f})")
+        order = {"benchmark": "batch --controller-order", "load_average_1min_start": load,
+                 "started": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+                 "rows": controller_order(ArmSetup("panda"))}
+        ORDER_RESULTS.write_text(json.dumps(order, indent=2) + "\n")
+        print(f"wrote {ORDER_RESULTS}")
+        return 0
     paper = ArmSetup.paper()
     panda = ArmSetup("panda")
     setups = [("paper", paper, paper.scenario(5.0 if args.quick else 30.0, experiment=1)),

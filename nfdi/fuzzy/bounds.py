@@ -32,15 +32,13 @@ __all__ = ["min_inertia_eigenvalue", "premise_bounds", "velocity_extremes"]
 def velocity_extremes(w: np.ndarray, box: StateBox) -> tuple[np.ndarray, np.ndarray]:
     """min and max of w·q̇ over the velocity box for w (N, n, k) -> ((N, k), (N, k)).
 
-    Σ_k min/max(w_k v_k^lo, w_k v_k^hi): exact for a linear function on a box.
+    Σ_k max/min(w_k v_k^lo, w_k v_k^hi) = w·v^mid ± |w|·v^rad (v^mid, v^rad the centre and
+    half-width of the box): exact for a linear function on a box, two matrix products.
     """
-    vmax = np.zeros((w.shape[0], w.shape[2]))
-    vmin = np.zeros_like(vmax)
-    for k in range(box.n):  # loop over joints (cache-friendly), not over samples or rules
-        a, b = w[:, k, :] * box.v_lower[k], w[:, k, :] * box.v_upper[k]
-        vmax += np.maximum(a, b)
-        vmin += np.minimum(a, b)
-    return vmin, vmax
+    mid = 0.5 * (box.v_lower + box.v_upper)
+    rad = 0.5 * (box.v_upper - box.v_lower)
+    centre, spread = mid @ w, rad @ np.abs(w)
+    return centre - spread, centre + spread
 
 
 def _polish(fun: Any, q0: np.ndarray, box: StateBox, maxiter: int, jac: bool) -> float:

@@ -9,7 +9,13 @@ import pytest
 from sim_testing import ConstantController, PDController
 
 from nfdi.errors import ConfigError, DivergenceError
-from nfdi.sim import Disturbance, JointFriction, simulate, simulate_many
+from nfdi.sim import (
+    Disturbance,
+    JointFriction,
+    SimulationInterrupted,
+    simulate,
+    simulate_many,
+)
 from nfdi.sim.batch import BatchedRK4, WorldConventionPlant
 from nfdi.sim.pinocchio_plant import rk4
 from nfdi.study import ArmSetup
@@ -152,6 +158,28 @@ def test_one_diverging_run_stops_and_the_others_complete(two_link):
     assert batched[1].meta["divergence"] == expected[1].meta["divergence"]
     assert batched[3].n_steps == 0 and "non-finite torque" in batched[3].meta["divergence"][
         "message"]
+
+
+def test_ctrl_c_keeps_every_runs_finished_periods(two_link):
+    """Ctrl-C in one controller's step 10: each run's Result so far, a diverged one as it
+    stopped."""
+
+    class CtrlC(ConstantController):
+        def step(self, k, x, xd_k, xd_k1, qdd_k=None):
+            if k == 10:
+                raise KeyboardInterrupt
+            return np.zeros(2)
+
+    controllers = [PDController(two_link), ConstantController(2, torque=[np.nan, 0.0]),
+                   CtrlC(2)]
+    with pytest.raises(KeyboardInterrupt) as info:
+        simulate_many(two_link, controllers, ArmSetup(two_link).scenario(1.0))
+    assert isinstance(info.value, SimulationInterrupted)
+    done, diverged, stopped = info.value.partial_results
+    assert [r.meta["status"] for r in (done, diverged, stopped)] == ["interrupted", "diverged",
+                                                                     "interrupted"]
+    assert done.t.shape == stopped.t.shape == (11,) and done.u.shape == (10, 2)
+    assert diverged.n_steps == 0
 
 
 def test_batched_rk4_is_rk4_row_by_row(two_link):

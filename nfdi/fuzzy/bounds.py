@@ -181,6 +181,23 @@ def _polished_range(premises: PremiseSet, j: int, box: StateBox, q_hi: np.ndarra
     return new_lo, new_hi
 
 
+def _check_christoffel(robot: Any, q: np.ndarray) -> None:
+    """ExtractionError unless C(q, e_k)_ab = C(q, e_b)_ak, which the C-premise polish uses.
+
+    Pinocchio's C is Christoffel-consistent, so this holds for every robot it builds; the
+    check guards the polished C bounds (their values come through the polarization of
+    :meth:`Robot.coriolis_column_jacobian`) against a model where it would not.
+    """
+    basis = robot.coriolis_basis(np.ascontiguousarray(q, dtype=float))  # [k, a, b]
+    gap = float(np.abs(basis - basis.transpose(2, 1, 0)).max())
+    scale = max(float(np.abs(basis).max()), np.finfo(float).tiny)
+    if gap > 1e-9 * scale:
+        raise ExtractionError(
+            f"robot '{robot.name}': its Coriolis matrix is not Christoffel-consistent "
+            f"(max |C(q, e_k)_ab − C(q, e_b)_ak| = {gap:.2e} against {scale:.2e}), which the "
+            "C-premise bound search needs; extract with polish=False")
+
+
 def premise_bounds(premises: PremiseSet, X: np.ndarray, Z: np.ndarray, box: StateBox, *,
                    margin: float, seed: int, polish: bool = True, maxiter: int = 30,
                    on_premise: Callable[[int], Any] | None = None
@@ -208,6 +225,8 @@ def premise_bounds(premises: PremiseSet, X: np.ndarray, Z: np.ndarray, box: Stat
     if flat_premises:
         raise ExtractionError(f"premise(s) {flat_premises} are constant over the state box; "
                               "drop them")
+    if polish and isinstance(premises, EntryPremises) and "C" in premises.groups:
+        _check_christoffel(premises.robot, X[0, :n])
     gain = 0.0
     for j in range(premises.p) if polish else ():
         found = _polished_range(premises, j, box, X[arg_hi[j], :n], X[arg_lo[j], :n], maxiter)

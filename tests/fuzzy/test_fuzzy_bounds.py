@@ -5,7 +5,9 @@ from __future__ import annotations
 import itertools
 
 import numpy as np
+import pytest
 
+from nfdi.errors import ExtractionError
 from nfdi.fuzzy import StateBox, bounds, extract_sector_model
 from nfdi.fuzzy._terms import entry_value_and_gradient
 from nfdi.fuzzy.bounds import velocity_extremes
@@ -126,3 +128,21 @@ def test_velocity_premise_bounds_symmetric_and_asymmetric_boxes(panda):
         q = np.random.default_rng(6).uniform(box.q_lower, box.q_upper, size=(2000, 7))
         Z = prem.values_batch(box.velocity_corners(q, seed=7))
         assert np.all((Z >= lower) & (Z <= upper))
+
+
+def test_a_coriolis_without_christoffel_symmetry_is_refused(panda, monkeypatch):
+    """The C-premise search relies on C(q, e_k)_ab = C(q, e_b)_ak: a robot whose basis lacks
+    it is refused with the gap named, instead of getting bounds from wrong values."""
+    basis = panda.coriolis_basis
+
+    def skewed(q):
+        out = basis(q).copy()
+        out[0, 1, 2] += 1.0
+        return out
+
+    monkeypatch.setattr(panda, "coriolis_basis", skewed)
+    prem = EntryPremises(panda, [("C", 1, 2), ("D", 0, 0)])
+    box = StateBox.from_robot(panda)
+    X = box.sample(64, seed=0)
+    with pytest.raises(ExtractionError, match="Christoffel"):
+        bounds.premise_bounds(prem, X, prem.values_batch(X), box, margin=0.05, seed=0)

@@ -335,8 +335,29 @@ def test_perturbed_rejects_bad_seed_and_fraction(two_link):
 @pytest.mark.parametrize(("name", "n", "locked"), [
     ("z1", 6, ("jointGripper",)),
     ("bravo7_gripper", 6, ("bravo_finger1_joint", "bravo_finger2_joint")),
+    ("so100", 5, ("gripper",)),  # a joint and a link both named "gripper"
 ])
 def test_known_grippers_are_locked_by_default(name, n, locked):
     """The DEFAULT_LOCKED_JOINTS table gives the bare arm of the known arms with grippers."""
     robot = Robot.from_example(name)
     assert robot.n == n and robot.locked_joints == locked
+
+
+def test_locking_a_joint_named_like_a_link_keeps_the_link_frame():
+    """so100's joint and link are both "gripper": the lock works and the link's frame keeps
+    its name and its place (the jaw frame rides on the last arm joint)."""
+    full = Robot.from_example("so100", locked_joints=())
+    bare = Robot.from_example("so100")
+    assert full.n == 6 and bare.n == 5
+    names = [f.name for f in bare.model.frames]
+    assert "gripper" in names and not any("\x00" in n for n in names)
+    q = np.array([0.1, 1.0, -1.0, 0.3, 0.2])
+
+    def jaw(robot, q):
+        import pinocchio as pin
+
+        data = robot.model.createData()
+        pin.framesForwardKinematics(robot.model, data, q)
+        return data.oMf[robot.model.getFrameId("jaw")].translation
+
+    np.testing.assert_allclose(jaw(bare, q), jaw(full, np.append(q, 0.0)), atol=1e-12)

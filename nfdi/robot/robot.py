@@ -111,7 +111,7 @@ class Robot(FastPaths, Modifications):
         self._lock_ids = lock_ids
         self._q_lock = pin.neutral(full)
         try:
-            model = pin.buildReducedModel(full, lock_ids, self._q_lock) if lock_ids else full
+            model = _reduced_model(full, lock_ids, self._q_lock) if lock_ids else full
         except (ValueError, RuntimeError) as exc:
             raise UrdfError(f"{parsed.label}: Pinocchio cannot lock the joints "
                             f"{list(self.locked_joints)}: {exc}") from None
@@ -455,3 +455,33 @@ class Robot(FastPaths, Modifications):
 def _strict(strict: bool) -> dict[str, bool]:
     """``{"strict": True}`` for a source loaded in strict mode (replayed by from_source)."""
     return {"strict": True} if strict else {}
+
+
+def _reduced_model(full: pin.Model, lock_ids: list[int], q_lock: np.ndarray) -> pin.Model:
+    """``pin.buildReducedModel`` that also locks a joint named like a link (so100's
+    ``gripper``): Pinocchio looks the joint's frame up by name alone, so another frame of that
+    name is renamed for the reduction and named back afterwards."""
+    clashes = []
+    for jid in lock_ids:
+        name = full.names[jid]
+        for i, frame in enumerate(full.frames):
+            if frame.name == name and frame.type != pin.FrameType.JOINT:
+                clashes.append((i, name))
+    for i, name in clashes:
+        _rename_frame(full, i, f"{name}\x00nfdi")
+    try:
+        model = pin.buildReducedModel(full, lock_ids, q_lock)
+    finally:
+        for i, name in clashes:
+            _rename_frame(full, i, name)
+    for i, frame in enumerate(model.frames):
+        if frame.name.endswith("\x00nfdi"):
+            _rename_frame(model, i, frame.name[: -len("\x00nfdi")])
+    return model
+
+
+def _rename_frame(model: pin.Model, index: int, name: str) -> None:
+    frame = model.frames[index]
+    frame.name = name
+    model.frames[index] = frame
+

@@ -26,6 +26,7 @@ DEFAULT_LOCKED_JOINTS: dict[str, tuple[str, ...]] = {
     "falcon_bravo7_gripper": ("bravo_finger1_joint", "bravo_finger2_joint"),
     "bluevolta_bravo7_gripper": ("bravo_finger1_joint", "bravo_finger2_joint"),
     "z1": ("jointGripper",),
+    "so100": ("gripper",),
 }
 
 #: the repository's ``robots/`` folder (used when nfdi runs from a source tree).

@@ -63,7 +63,9 @@ HAND_TUNED: dict[str, dict[str, dict[str, Any]]] = {
 #: Tuned bandwidth scales: TUNED[arm][controller] = {"scale": s_c, "score": tuning score
 #: (rad), "meets": the tracking criterion, "delta": δ (s) of the search}. Written by the tuning
 #: search (nfdi.study.tuning: candidates 2^(k/2), k = −4..3, seeds 100 and 101, 3 s runs on
-#: the tuning reference), run on 2026-12-15 with ``nfdi bench --retune``; see the docstring.
+#: the tuning reference), run on 2026-12-15 with ``nfdi bench --retune``; re-run at 23:21 UTC
+#: on the study-layer harness: the same scales on every arm, so100 re-tuned with its gripper
+#: joint locked (5 joints). See the docstring.
 TUNED: dict[str, dict[str, dict[str, Any]]] = {
     'ur5': {
         'dnf': {'scale': 2.0, 'score': 0.00011, 'meets': True, 'delta': 0.005},
@@ -126,14 +128,14 @@ TUNED: dict[str, dict[str, dict[str, Any]]] = {
         'slotine-li': {'scale': 1.0, 'score': 0.002877, 'meets': True, 'delta': 0.005},
     },
     'so100': {
-        'dnf': {'scale': 0.25, 'score': 0.00169, 'meets': True, 'delta': 0.005},
-        'dnn': {'scale': 1.0, 'score': 0.06935, 'meets': False, 'delta': 0.005},
-        'ct-exact': {'scale': 2.0, 'score': 1.043e-05, 'meets': True, 'delta': 0.005},
-        'ct-perturbed': {'scale': 1.0, 'score': 0.01145, 'meets': True, 'delta': 0.005},
-        'dct-exact': {'scale': 1.0, 'score': 1.008e-05, 'meets': True, 'delta': 0.005},
-        'dct-perturbed': {'scale': 0.25, 'score': 0.01007, 'meets': True, 'delta': 0.005},
-        'pd-g': {'scale': 1.414, 'score': 0.00193, 'meets': True, 'delta': 0.005},
-        'slotine-li': {'scale': 1.0, 'score': 0.004379, 'meets': True, 'delta': 0.005},
+        'dnf': {'scale': 1.0, 'score': 0.0002733, 'meets': True, 'delta': 0.005},
+        'dnn': {'scale': 1.414, 'score': 0.03182, 'meets': False, 'delta': 0.005},
+        'ct-exact': {'scale': 2.0, 'score': 6.118e-06, 'meets': True, 'delta': 0.005},
+        'ct-perturbed': {'scale': 1.414, 'score': 0.003974, 'meets': True, 'delta': 0.005},
+        'dct-exact': {'scale': 1.0, 'score': 7.687e-06, 'meets': True, 'delta': 0.005},
+        'dct-perturbed': {'scale': 0.707, 'score': 0.002469, 'meets': True, 'delta': 0.005},
+        'pd-g': {'scale': 1.414, 'score': 0.001588, 'meets': True, 'delta': 0.005},
+        'slotine-li': {'scale': 1.0, 'score': 0.002536, 'meets': True, 'delta': 0.005},
     },
 }
 

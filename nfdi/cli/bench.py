@@ -118,10 +118,13 @@ def _header(records: list[dict[str, Any]], planned: int, wall: float,
     times = sorted((Path(args.out) / "runs" / f"{r['key']}.json").stat().st_mtime
                    for r in records if (Path(args.out) / "runs" / f"{r['key']}.json").exists())
     span = (times[-1] - times[0]) if len(times) > 1 else wall
+    per_run = work / max(done, 1)
+    estimate = ", ".join(f"{planned * per_run / w / 60:.0f} min on {w}" for w in (2, 8, 32))
     return (f"Runs: {done} of {planned} planned (tier {args.tier}); first to last finished run "
             f"{span:.0f} s of wall clock. Sum of per-run wall times {work:.0f} s, "
-            f"{work / max(done, 1):.2f} s per run per worker "
-            f"({done / max(work, 1e-9):.3f} runs/s per worker).\n")
+            f"{per_run:.2f} s per run per worker ({done / max(work, 1e-9):.3f} runs/s per "
+            f"worker); at that cost the plan takes about {estimate} workers (e.g. a Dask "
+            f"cluster, `--scheduler`).\n")
 
 
 def _retune(args: argparse.Namespace, out: Path) -> int:

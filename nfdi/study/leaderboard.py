@@ -46,7 +46,8 @@ TRACK_BAND = 0.05
 MAX_SATURATION = 0.2
 #: Below this many runs a cell's interval is its min–max range.
 INTERVAL_MIN_RUNS = 3
-#: Controllers that know the exact plant (oracles).
+#: Controllers that know the plant's exact rigid-body model at t = 0 (oracles in the nominal,
+#: noise and delay scenarios; see leaderboard_markdown for where they are not).
 ORACLES = frozenset({"ct-exact", "dct-exact"})
 _METRICS = ("rms", "rms_last20", "max_error", "settling", "torque_rms", "torque_peak",
             "chattering")
@@ -291,7 +292,10 @@ def leaderboard_markdown(cells: Sequence[Cell], defaults: dict[str, float], *,
              "Score: mean over joints of the RMS tracking error after the first second (rad), "
              "lower is better; in brackets the 95 % percentile-bootstrap interval over seeds "
              f"(min–max below {INTERVAL_MIN_RUNS} runs; none for a seed-independent "
-             "controller). *Oracle*: knows the exact plant model. *Tracks*: every run "
+             "controller). *Oracle*: knows the plant's exact rigid-body model at t = 0 — "
+             "not the payload added at T/2, nor the friction, armature and damping of the "
+             "friction and mujoco scenarios, which no controller knows (there it is the "
+             "nominal model, like ct-nominal). *Tracks*: every run "
              f"completed, ≤ {MAX_SATURATION:.0%} saturated steps after 1 s, every joint's "
              f"RMS ≤ {TRACK_BAND} rad.\n",
              "## Win / tie / loss of DNF\n",

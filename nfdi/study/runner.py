@@ -242,11 +242,12 @@ def run_spec(spec_doc: Mapping[str, Any], key: str, digest: str) -> dict[str, An
 
 
 # ---------------------------------------------------------------------- executors
-def _exit_with_parent() -> None:  # pool initializer: a daemon thread watches the parent
+def _exit_with_parent(parent: int) -> None:
+    """Pool initializer: one BLAS thread, and a daemon thread that exits the worker when its
+    parent (the pid that made the pool: a worker reparented before this runs exits too) dies."""
     from threadpoolctl import threadpool_limits
 
     threadpool_limits(1, user_api="blas")  # the pool's processes are the parallelism
-    parent = os.getppid()
 
     def watch() -> None:
         while True:
@@ -263,7 +264,8 @@ def default_executor(workers: int | None = None) -> cf.ProcessPoolExecutor:
     count = int(workers or os.cpu_count() or 1)
     if count < 1:
         raise ConfigError(f"workers must be ≥ 1, got {workers}")
-    return cf.ProcessPoolExecutor(max_workers=count, initializer=_exit_with_parent)
+    return cf.ProcessPoolExecutor(max_workers=count, initializer=_exit_with_parent,
+                                  initargs=(os.getpid(),))
 
 
 # ---------------------------------------------------------------------- files

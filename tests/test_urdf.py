@@ -157,7 +157,14 @@ def test_point_and_line_masses_are_accepted(tmp_path):
     assert Robot.from_urdf(write(tmp_path, rod, "rod.urdf")).n == 2
 
 
-def test_unlockable_joint_is_a_clear_error():
-    """so100's joint 'gripper' shares its name with a frame: Pinocchio cannot lock it."""
-    with pytest.raises(UrdfError, match="cannot lock the joints"):
+def test_unlockable_joint_is_a_clear_error(monkeypatch):
+    """A reduction Pinocchio refuses is a UrdfError naming the file and the joints (so100's
+    joint 'gripper', named like a link, now locks: tests/test_robot.py)."""
+    import pinocchio as pin
+
+    def refuse(*args, **kwargs):
+        raise RuntimeError("Several frames match the filter")
+
+    monkeypatch.setattr(pin, "buildReducedModel", refuse)
+    with pytest.raises(UrdfError, match=r"so100.*cannot lock the joints \['gripper'\]"):
         Robot.from_example("so100", locked_joints=["gripper"])

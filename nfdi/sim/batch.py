@@ -44,7 +44,12 @@ import numpy as np
 
 from nfdi.control.base import Controller
 from nfdi.errors import ConfigError, DivergenceError
-from nfdi.sim.closed_loop import SimulationInterrupted, _progress_bar, prepare_run
+from nfdi.sim.closed_loop import (
+    SimulationInterrupted,
+    _progress_bar,
+    blas_thread_limit,
+    prepare_run,
+)
 from nfdi.sim.friction import resolve_friction
 from nfdi.sim.pinocchio_plant import PinocchioPlant, _rk4_matrices, rk4
 from nfdi.sim.result import Result
@@ -167,6 +172,7 @@ def simulate_many(
     progress: bool | None = None,
     diagnostics: str = "basic",
     num_threads: int = 1,
+    blas_threads: int | None = 1,
 ) -> list[Result]:
     """Run each controller on ``plant`` through ``scenario``, the K runs in lock-step.
 
@@ -181,6 +187,7 @@ def simulate_many(
         progress: a tqdm bar over the controller steps; ``None``: when stderr is a terminal.
         diagnostics: ``"basic"`` or ``"full"``, as in ``simulate``.
         num_threads: threads of Pinocchio's ``abaInParallel`` (1: one core).
+        blas_threads: BLAS threads while the runs advance, as in ``simulate`` (default 1).
 
     Returns:
         K Results in the order of ``controllers``: ``meta["status"]`` is ``"completed"``, or
@@ -217,7 +224,8 @@ def simulate_many(
     for run in runs[1:]:  # one schedule (and so one ModelPool per plant) for all runs
         run.schedule = runs[0].schedule
     batch = _Batch(runs, BatchedRK4(scenario.plant_step, num_threads), bool(progress))
-    results = batch.execute()
+    with blas_thread_limit(blas_threads):
+        results = batch.execute()
     for i, result in enumerate(results):
         result.meta["batch"] = {"runs": len(runs), "index": i, "num_threads": int(num_threads)}
     return results

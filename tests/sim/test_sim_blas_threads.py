@@ -42,3 +42,15 @@ def test_the_loop_runs_with_one_blas_thread_and_restores_the_setting():
 def test_bad_thread_counts_are_refused_by_name():
     with pytest.raises(ConfigError, match="blas_threads"):
         _run(blas_threads=0)
+
+
+def test_simulate_many_runs_with_one_blas_thread_too():
+    from nfdi.sim import simulate_many
+
+    robot = Robot.two_link()
+    spies = [_Spy(robot, 0.02) for _ in range(2)]
+    for spy in spies:
+        spy.seen = []
+    scenario = paper_experiment(1).replace(duration=0.1, x0=None, disturbances=())
+    simulate_many(robot, spies, scenario, progress=False)
+    assert {tuple(s) for spy in spies for s in spy.seen} == {tuple(1 for _ in _blas_threads())}

@@ -355,27 +355,38 @@ def step_times(arms: Sequence[str], controllers: Sequence[str], *, duration: flo
     """Median controller step time (µs) per arm and controller, in this process, one by one.
 
     A separate pass (never inside parallel workers, whose timings share the cores): the
-    nominal scenario for ``duration`` s at the arm's default δ (1 ms for ``-1ms``), seed 0.
+    nominal scenario for ``duration`` s at the arm's default δ (1 ms for ``-1ms``), seed 0 —
+    or the next seed up to 4 when a run diverges before half of its steps (a median over a
+    few steps would time the first call, not the controller); None when every seed does.
     """
     table: dict[str, dict[str, float | None]] = {}
     for arm in arms:
-        table[arm] = {c: _median_step_us(BenchSpec(arm, c, "nominal", 0, default_delta_of(arm),
-                                                   duration, polish), cache)
-                      for c in controllers}
+        table[arm] = {c: _median_step_us(arm, c, duration, polish, cache) for c in controllers}
     return table
 
 
-def _median_step_us(spec: BenchSpec, cache: str | Path | None) -> float | None:
+def _median_step_us(arm: str, controller: str, duration: float, polish: bool,
+                    cache: str | Path | None) -> float | None:
+    for seed in range(5):
+        spec = BenchSpec(arm, controller, "nominal", seed, default_delta_of(arm), duration,
+                         polish)
+        steps, planned = _timed_run(spec, cache)
+        if steps is not None and len(steps) >= planned / 2:
+            return float(np.median(steps) * 1e6)
+    return None
+
+
+def _timed_run(spec: BenchSpec, cache: str | Path | None) -> tuple[np.ndarray | None, int]:
+    """The step times of one run (a diverged run's partial ones) and its planned steps."""
     from nfdi.sim.closed_loop import simulate
     from nfdi.study.runner import build_run
 
+    _, scenario, controller, plant = build_run(spec.run_spec(cache), spec.key)
     try:
-        _, scenario, controller, plant = build_run(spec.run_spec(cache), spec.key)
-        steps = simulate(plant, controller, scenario, progress=False).step_time
-    except NfdiError as exc:  # a diverged run still has its step times
+        return simulate(plant, controller, scenario, progress=False).step_time, scenario.n_steps
+    except NfdiError as exc:
         partial = getattr(exc, "partial_result", None)
-        steps = None if partial is None else partial.step_time
-    return None if steps is None or not len(steps) else float(np.median(steps) * 1e6)
+        return (None if partial is None else partial.step_time), scenario.n_steps
 
 
 def step_time_markdown(table: dict[str, dict[str, float | None]]) -> str:

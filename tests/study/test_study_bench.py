@@ -108,3 +108,12 @@ def test_scenarios_carry_their_documented_stresses():
     assert built("nominal")[1].saturate and built("delay")[1].saturate
     plant = built("mujoco")[3]
     assert type(plant).__name__ == "MuJoCoPlant"
+
+
+def test_step_time_pass_times_every_controller_in_this_process():
+    """The single-process timing pass gives a median step time (µs) per arm and controller."""
+    from nfdi.study.bench import step_times
+
+    table = step_times(["two_link"], ["pd-g", "ct-perturbed"], duration=0.4)
+    assert set(table["two_link"]) == {"pd-g", "ct-perturbed"}
+    assert all(0.0 < v < 1e5 for v in table["two_link"].values())

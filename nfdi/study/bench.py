@@ -87,6 +87,8 @@ MUJOCO_ARMATURE, MUJOCO_DAMPING = 0.01, 0.1
 SETTLE = 1.0
 #: |e| band (rad) of the settling time.
 SETTLING_BAND = 0.02
+#: Runs per (arm, controller) of the step-time pass (the median of their medians is kept).
+TIMING_REPEATS = 3
 #: Points of the decimated trace kept per run (for the report's plots).
 TRACE_POINTS = 200
 
@@ -358,6 +360,7 @@ def step_times(arms: Sequence[str], controllers: Sequence[str], *, duration: flo
     nominal scenario for ``duration`` s at the arm's default δ (1 ms for ``-1ms``), seed 0 —
     or the next seed up to 4 when a run diverges before half of its steps (a median over a
     few steps would time the first call, not the controller); None when every seed does.
+    Each is run :data:`TIMING_REPEATS` times; the median of the runs' medians is kept.
     """
     table: dict[str, dict[str, float | None]] = {}
     for arm in arms:
@@ -370,9 +373,14 @@ def _median_step_us(arm: str, controller: str, duration: float, polish: bool,
     for seed in range(5):
         spec = BenchSpec(arm, controller, "nominal", seed, default_delta_of(arm), duration,
                          polish)
-        steps, planned = _timed_run(spec, cache)
-        if steps is not None and len(steps) >= planned / 2:
-            return float(np.median(steps) * 1e6)
+        medians = []
+        for _ in range(TIMING_REPEATS):
+            steps, planned = _timed_run(spec, cache)
+            if steps is None or len(steps) < planned / 2:
+                break
+            medians.append(float(np.median(steps) * 1e6))
+        else:
+            return float(np.median(medians))
     return None
 
 

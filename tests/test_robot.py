@@ -361,3 +361,6 @@ def test_locking_a_joint_named_like_a_link_keeps_the_link_frame():
         return data.oMf[robot.model.getFrameId("jaw")].translation
 
     np.testing.assert_allclose(jaw(bare, q), jaw(full, np.append(q, 0.0)), atol=1e-12)
+    geom = bare.visual_geometry()  # the geometry is reduced with the same lock
+    assert geom.ngeoms > 0
+

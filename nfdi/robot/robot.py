@@ -16,9 +16,10 @@ has one coordinate and q ∈ Rⁿ (Pinocchio would otherwise use (cos q, sin q),
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import math
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -445,8 +446,9 @@ class Robot(FastPaths, Modifications):
                 raise UrdfError(f"robot '{self.name}': cannot build its visual geometry: {exc}"
                                 ) from None
             if self._lock_ids:
-                _, geoms = pin.buildReducedModel(self._full_model, [geom], self._lock_ids,
-                                                 self._q_lock)
+                with _lock_names_apart(self._full_model, self._lock_ids):
+                    _, geoms = pin.buildReducedModel(self._full_model, [geom], self._lock_ids,
+                                                     self._q_lock)
                 geom = geoms[0]
             self._visual = geom
         return self._visual
@@ -457,31 +459,36 @@ def _strict(strict: bool) -> dict[str, bool]:
     return {"strict": True} if strict else {}
 
 
+_TEMPORARY = "\x00nfdi"
+
+
 def _reduced_model(full: pin.Model, lock_ids: list[int], q_lock: np.ndarray) -> pin.Model:
     """``pin.buildReducedModel`` that also locks a joint named like a link (so100's
-    ``gripper``): Pinocchio looks the joint's frame up by name alone, so another frame of that
-    name is renamed for the reduction and named back afterwards."""
-    clashes = []
-    for jid in lock_ids:
-        name = full.names[jid]
-        for i, frame in enumerate(full.frames):
-            if frame.name == name and frame.type != pin.FrameType.JOINT:
-                clashes.append((i, name))
-    for i, name in clashes:
-        _rename_frame(full, i, f"{name}\x00nfdi")
-    try:
+    ``gripper``): see :func:`_lock_names_apart`."""
+    with _lock_names_apart(full, lock_ids):
         model = pin.buildReducedModel(full, lock_ids, q_lock)
+    for i, frame in enumerate(model.frames):
+        if frame.name.endswith(_TEMPORARY):
+            _rename_frame(model, i, frame.name[: -len(_TEMPORARY)])
+    return model
+
+
+@contextlib.contextmanager
+def _lock_names_apart(full: pin.Model, lock_ids: list[int]) -> Iterator[None]:
+    """Pinocchio finds a locked joint's frame by name alone: for the reduction, any other frame
+    of that name is renamed (and named back afterwards)."""
+    clashes = [(i, full.names[jid]) for jid in lock_ids for i, frame in enumerate(full.frames)
+               if frame.name == full.names[jid] and frame.type != pin.FrameType.JOINT]
+    for i, name in clashes:
+        _rename_frame(full, i, name + _TEMPORARY)
+    try:
+        yield
     finally:
         for i, name in clashes:
             _rename_frame(full, i, name)
-    for i, frame in enumerate(model.frames):
-        if frame.name.endswith("\x00nfdi"):
-            _rename_frame(model, i, frame.name[: -len("\x00nfdi")])
-    return model
 
 
 def _rename_frame(model: pin.Model, index: int, name: str) -> None:
     frame = model.frames[index]
     frame.name = name
     model.frames[index] = frame
-

@@ -4,7 +4,8 @@
 ``leaderboard.md``, ``leaderboard.tex`` and ``report.html`` (the leaderboard's tables and,
 per arm × scenario, the error and torque norms over time of each controller's median run,
 as PNGs embedded in the page), and optionally links to offline 3-D snapshots in
-``snapshots/`` (each at most 3 MB). The page stays within a few MB: 200 points per trace,
+``snapshots/`` (each at most :data:`SNAPSHOT_MB` MB; one that does not fit is listed, not
+written). The page stays within a few MB: 200 points per trace,
 70 dpi figures.
 """
 
@@ -27,7 +28,10 @@ from nfdi.study.leaderboard import (
     write_summary_csv,
 )
 
-__all__ = ["markdown_to_html", "median_run", "write_outputs", "write_snapshots"]
+__all__ = ["SNAPSHOT_MB", "markdown_to_html", "median_run", "write_outputs", "write_snapshots"]
+
+#: Budget of one 3-D snapshot (MB): Panda's and xArm7's meshes alone take about 8 MB.
+SNAPSHOT_MB = 12.0
 
 
 def write_outputs(records: Sequence[dict[str, Any]], out: str | Path, *, header: str = "",
@@ -54,10 +58,7 @@ def write_outputs(records: Sequence[dict[str, Any]], out: str | Path, *, header:
     if snapshots:
         links = write_snapshots(records, out)
         if links:
-            items = "".join(f'<li><a href="snapshots/{p.name}">{html.escape(a)} — '
-                            f"{html.escape(c)}</a></li>" for a, c, p in links)
-            body += ("<h2>3-D snapshots (nominal scenario, median run)</h2><p>DNF and the best "
-                     f"non-oracle baseline on each arm (offline HTML).</p><ul>{items}</ul>")
+            body += _snapshot_list(links)
     if figures:
         body += _figures_html(records, cells, defaults)
     (out / "report.html").write_text(_page(body))
@@ -66,30 +67,47 @@ def write_outputs(records: Sequence[dict[str, Any]], out: str | Path, *, header:
 
 
 def write_snapshots(records: Sequence[dict[str, Any]], out: str | Path, *,
-                    max_mb: float = 3.0) -> list[tuple[str, str, Path]]:
+                    max_mb: float = SNAPSHOT_MB) -> list[tuple[str, str, Path | None, str]]:
     """Offline 3-D snapshots (``nfdi snapshot``'s HTML) of the nominal scenario's median run of
     DNF and of the best non-oracle baseline on each arm, from their saved Results
-    (``out/runs/<key>.npz``).
+    (``out/runs/<key>.npz``), each at most ``max_mb`` MB.
 
-    Returns (arm, controller, path) for each file written to ``out/snapshots/``.
+    Returns (arm, controller, path, note) per chosen run: path None (and the reason in note)
+    when the snapshot does not fit its budget (an arm whose meshes alone exceed it).
     """
+    from nfdi.errors import ConfigError
     from nfdi.sim.result import Result
     from nfdi.study.bench import _robot
     from nfdi.viz.meshcat_html import snapshot
 
     folder = Path(out) / "snapshots"
     folder.mkdir(parents=True, exist_ok=True)
-    written = []
+    written: list[tuple[str, str, Path | None, str]] = []
     for arm, rec in _snapshot_runs(records):
         npz = Path(out) / "runs" / f"{rec['key']}.npz"
         if not npz.exists():
             continue
         path = folder / f"{arm}-{rec['controller']}.html"
-        snapshot(Result.load(npz), path, robot=_robot(arm), fps=15.0,
-                 max_bytes=int(max_mb * 1e6),
-                 title=f"nfdi bench — {arm} — {rec['controller']} (median run)")
-        written.append((arm, rec["controller"], path))
+        try:
+            snapshot(Result.load(npz), path, robot=_robot(arm), fps=15.0,
+                     max_bytes=int(max_mb * 1e6),
+                     title=f"nfdi bench — {arm} — {rec['controller']} (median run)")
+        except ConfigError as exc:  # over the budget: listed, not fatal
+            written.append((arm, rec["controller"], None, str(exc)))
+            continue
+        written.append((arm, rec["controller"], path, f"{path.stat().st_size / 1e6:.1f} MB"))
     return written
+
+
+def _snapshot_list(links: Sequence[tuple[str, str, Path | None, str]]) -> str:
+    items = "".join(
+        f'<li><a href="snapshots/{p.name}">{html.escape(a)} — {html.escape(c)}</a> '
+        f"({html.escape(note)})</li>" if p is not None else
+        f"<li>{html.escape(a)} — {html.escape(c)}: not written ({html.escape(note)})</li>"
+        for a, c, p, note in links)
+    return ("<h2>3-D snapshots (nominal scenario, median run)</h2><p>DNF and the best "
+            f"non-oracle baseline on each arm (offline HTML, at most {SNAPSHOT_MB:g} MB "
+            f"each).</p><ul>{items}</ul>")
 
 
 def _snapshot_runs(records: Sequence[dict[str, Any]]) -> list[tuple[str, dict[str, Any]]]:

@@ -54,7 +54,7 @@ from typing import Any
 
 import numpy as np
 
-from nfdi.errors import ConfigError
+from nfdi.errors import ConfigError, InvalidChoiceError
 
 __all__ = [
     "E_REF",
@@ -112,8 +112,7 @@ def family_of(controller: str) -> str:
     try:
         return FAMILIES[controller]
     except KeyError:
-        raise ConfigError(f"the gain rule has no family for controller {controller!r}; "
-                          f"known: {', '.join(FAMILIES)}") from None
+        raise InvalidChoiceError("controller of the gain rule", controller, FAMILIES) from None
 
 
 @dataclass(frozen=True)

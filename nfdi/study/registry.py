@@ -25,7 +25,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
-from nfdi.errors import ConfigError
+from nfdi.errors import ConfigError, InvalidChoiceError
 
 __all__ = [
     "BuildContext",
@@ -138,8 +138,7 @@ def _entry(name: str) -> _Entry:
     try:
         return _REGISTRY[name]
     except KeyError:
-        raise ConfigError(f"unknown controller {name!r}; available: "
-                          f"{', '.join(_REGISTRY)}") from None
+        raise InvalidChoiceError("controller", name, _REGISTRY) from None
 
 
 def available_controllers() -> dict[str, str]:

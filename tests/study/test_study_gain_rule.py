@@ -113,7 +113,7 @@ def test_rescale_at_own_delta_is_identity_and_unknown_names_fail():
     gains = {"kp": (3.0, 4.0), "kd": 1.0}
     assert rescale_gains("pd-g", gains, arm, 0.02, 0.02) == gains
     two = ArmSetup("two_link")
-    with pytest.raises(ConfigError, match="no family"):
+    with pytest.raises(ConfigError, match="gain rule must be one of .*; got 'lqr'"):
         rule_gains(two.robot, two.box, "lqr", 0.02)
 
 

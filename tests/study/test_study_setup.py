@@ -91,7 +91,7 @@ def test_registry_has_compare_names_and_explicit_aliases():
     q = np.array([0.3, -0.2])
     assert np.allclose(pd.model.gravity(q), arm.perturbed_robot(3).gravity(q))
     assert np.allclose(pd_g.model.gravity(q), arm.robot.gravity(q))
-    with pytest.raises(ConfigError, match="unknown controller 'nope'"):
+    with pytest.raises(ConfigError, match="controller must be one of .*; got 'nope'"):
         build_controller("nope", arm)
     with pytest.raises(ConfigError, match="takes no option"):
         build_controller("dnf", arm, kp=3.0)

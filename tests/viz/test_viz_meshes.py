@@ -6,52 +6,20 @@ import os
 
 import numpy as np
 import pytest
+from viz_helpers import TET_STL, one_link_urdf
 
 from nfdi.errors import UrdfError
 from nfdi.robot import Robot
 from nfdi.viz.meshcat_html import snapshot
 from nfdi.viz.meshes import allowed_roots, check_urdf_meshes, read_mesh, resolve_mesh_filename
 
-_URDF = """<?xml version="1.0"?>
-<robot name="one_link">
-  <link name="base"/>
-  <joint name="j1" type="revolute">
-    <parent link="base"/><child link="l1"/>
-    <axis xyz="0 0 1"/><limit lower="-3" upper="3" velocity="5" effort="50"/>
-  </joint>
-  <link name="l1">
-    <inertial><origin xyz="0.1 0 0"/><mass value="1.0"/>
-      <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
-    <visual><geometry><mesh filename="{mesh}"/></geometry></visual>
-  </link>
-</robot>
-"""
-
-_STL = """solid tet
-facet normal 0 0 -1
- outer loop
-  vertex 0 0 0
-  vertex 0 0.1 0
-  vertex 0.2 0 0
- endloop
-endfacet
-facet normal 0 -1 0
- outer loop
-  vertex 0 0 0
-  vertex 0.2 0 0
-  vertex 0 0 0.05
- endloop
-endfacet
-endsolid tet
-"""
-
 
 def _robot(tmp_path, mesh: str, package_dirs=None) -> Robot:
     d = tmp_path / "arm"
     (d / "meshes").mkdir(parents=True, exist_ok=True)
-    (d / "meshes" / "tet.stl").write_text(_STL)
+    (d / "meshes" / "tet.stl").write_text(TET_STL)
     path = d / "arm.urdf"
-    path.write_text(_URDF.format(mesh=mesh))
+    path.write_text(one_link_urdf(mesh))
     return Robot.from_urdf(path, package_dirs=package_dirs)
 
 
@@ -74,7 +42,7 @@ def _forbid_geometry(robot: Robot) -> Robot:
 ])
 def test_escaping_mesh_is_refused_before_reading(tmp_path, mesh):
     """A mesh path outside the URDF directory is refused before any geometry is loaded."""
-    (tmp_path / "outside.stl").write_text(_STL)
+    (tmp_path / "outside.stl").write_text(TET_STL)
     robot = _forbid_geometry(_robot(tmp_path, mesh))
     with pytest.raises(UrdfError) as info:
         snapshot(robot, tmp_path / "x.html")
@@ -88,7 +56,7 @@ def test_symlink_out_of_the_urdf_dir_is_refused(tmp_path):
     """A mesh inside the URDF directory that is a symlink to a file outside is refused."""
     outside = tmp_path / "secret"
     outside.mkdir()
-    (outside / "secret.stl").write_text(_STL)
+    (outside / "secret.stl").write_text(TET_STL)
     robot = _robot(tmp_path, "meshes/link.stl")
     os.symlink(outside / "secret.stl", tmp_path / "arm" / "meshes" / "link.stl")
     _forbid_geometry(robot)
@@ -108,7 +76,7 @@ def test_package_uri_escape_is_refused(tmp_path):
 
 def test_read_mesh_refuses_paths_outside_roots(tmp_path):
     """read_mesh itself checks the realpath (e.g. a meshPath Pinocchio resolved elsewhere)."""
-    (tmp_path / "outside.stl").write_text(_STL)
+    (tmp_path / "outside.stl").write_text(TET_STL)
     robot = _robot(tmp_path, "meshes/tet.stl")
     with pytest.raises(UrdfError, match="outside the directories"):
         read_mesh(tmp_path / "outside.stl", allowed_roots(robot), mesh="outside.stl")

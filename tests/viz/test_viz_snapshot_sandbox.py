@@ -10,38 +10,12 @@ import argparse
 import dataclasses
 
 import pytest
-from viz_helpers import synthetic_result
+from viz_helpers import TET_STL, one_link_urdf, synthetic_result
 
 import nfdi.viz.arm_scene as arm_scene
 from nfdi.cli import snapshot as snapshot_cli
 from nfdi.robot import Robot
 from nfdi.viz.meshcat_html import robot_from_result, snapshot
-
-_URDF = """<?xml version="1.0"?>
-<robot name="one_link">
-  <link name="base"><visual><geometry><box size="0.1 0.1 0.1"/></geometry></visual></link>
-  <joint name="j1" type="revolute">
-    <parent link="base"/><child link="l1"/>
-    <axis xyz="0 0 1"/><limit lower="-3" upper="3" velocity="5" effort="50"/>
-  </joint>
-  <link name="l1">
-    <inertial><origin xyz="0.1 0 0"/><mass value="1.0"/>
-      <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
-    <visual><geometry><mesh filename="{mesh}"/></geometry></visual>
-  </link>
-</robot>
-"""
-
-_STL = """solid tet
-facet normal 0 0 -1
- outer loop
-  vertex 0 0 0
-  vertex 0 0.1 0
-  vertex 0.2 0 0
- endloop
-endfacet
-endsolid tet
-"""
 
 
 @pytest.fixture
@@ -63,9 +37,9 @@ def _crafted(tmp_path, absolute: bool):
     outside = tmp_path / "outside"
     (outside / "evil").mkdir(parents=True)
     secret = outside / "evil" / "secret.stl"
-    secret.write_text(_STL)
+    secret.write_text(TET_STL)
     mesh = str(secret) if absolute else "package://evil/secret.stl"
-    xml = _URDF.format(mesh=mesh)
+    xml = one_link_urdf(mesh, base_box=True)
     result = synthetic_result(Robot.from_urdf_string(xml), 0.4)
     source = {"kind": "urdf", "urdf_xml": xml, "name": "one_link", "path": "/x.urdf",
               "package_dirs": ["/" if absolute else str(outside)], "locked_joints": [],

@@ -22,3 +22,44 @@ def synthetic_result(robot, duration: float, delta: float = 0.02, *, diagnostics
                   diagnostics=diagnostics or {},
                   meta={"plant": robot.source, "joint_names": list(robot.joint_names),
                         "controller_name": "synthetic"})
+
+
+#: A tetrahedron's two faces as ASCII STL (a mesh the tests can write anywhere).
+TET_STL = """solid tet
+facet normal 0 0 -1
+ outer loop
+  vertex 0 0 0
+  vertex 0 0.1 0
+  vertex 0.2 0 0
+ endloop
+endfacet
+facet normal 0 -1 0
+ outer loop
+  vertex 0 0 0
+  vertex 0.2 0 0
+  vertex 0 0 0.05
+ endloop
+endfacet
+endsolid tet
+"""
+
+
+def one_link_urdf(mesh: str, *, base_box: bool = False) -> str:
+    """A one-joint URDF whose link is drawn by the mesh file ``mesh`` (and the base by a box)."""
+    base = ('<link name="base"><visual><geometry><box size="0.1 0.1 0.1"/></geometry></visual>'
+            '</link>' if base_box else '<link name="base"/>')
+    return f"""<?xml version="1.0"?>
+<robot name="one_link">
+  {base}
+  <joint name="j1" type="revolute">
+    <parent link="base"/><child link="l1"/>
+    <axis xyz="0 0 1"/><limit lower="-3" upper="3" velocity="5" effort="50"/>
+  </joint>
+  <link name="l1">
+    <inertial><origin xyz="0.1 0 0"/><mass value="1.0"/>
+      <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <visual><geometry><mesh filename="{mesh}"/></geometry></visual>
+  </link>
+</robot>
+"""
+

@@ -15,6 +15,8 @@ in the same loop:
 * wrapper D + C + g: nfdi's checked ``Robot.inertia + coriolis + gravity`` (and
   ``Robot.forward_dynamics``).
 
+Everything is timed with one BLAS thread, as ``simulate`` runs the step (``blas_threads=1``).
+
 Reported: step ÷ raw floor, wrapper ÷ raw, the cost per weight (step ÷ n(3n+1)m) and, over
 the chains, the fitted exponent of step and floor in n. Writes
 benchmarks/results/control_step.json.
@@ -46,6 +48,7 @@ from nfdi.control.dnf import DNFController
 from nfdi.control.gains import DNFGains
 from nfdi.fuzzy import extract_sector_model
 from nfdi.robot import Robot
+from nfdi.sim.closed_loop import blas_thread_limit
 
 TARGETS_US = {"two_link": 25.0, "panda": 100.0}  # absolute targets of the step (µs)
 RESULTS = Path(__file__).resolve().parent / "results" / "control_step.json"
@@ -252,7 +255,8 @@ def main(argv: list[str] | None = None) -> int:
     rows = []
     for name in args.robots:
         make, delta, premises, samples = ROBOTS[name]
-        rows.append(bench_robot(name, make(), delta, premises, states, blocks, samples))
+        with blas_thread_limit(1):  # as simulate runs the step (its default blas_threads=1)
+            rows.append(bench_robot(name, make(), delta, premises, states, blocks, samples))
     print_table(rows)
     exponents = {key: fitted_exponent(rows, key) for key in ("dnf_step_us", "raw_dcg_us")}
     if exponents["dnf_step_us"] is not None:
@@ -269,6 +273,7 @@ def main(argv: list[str] | None = None) -> int:
         "processor": platform.processor(),
         "cpus": os.cpu_count(),
         "load_average": list(os.getloadavg()),
+        "blas_threads": 1,
         "git_commit": _git_commit(),
     }
     args.out.parent.mkdir(parents=True, exist_ok=True)

@@ -67,6 +67,7 @@ __all__ = [
     "run_metrics",
     "scenario_fields",
     "step_times",
+    "suite_robot",
 ]
 
 ARMS: tuple[str, ...] = ("two_link", "ur5", "ur10", "panda", "kinova", "xarm7", "z1", "so100")
@@ -97,7 +98,8 @@ QUICK = {"arms": ("two_link", "ur5", "panda"), "controllers": ("dnf", "ct-pertur
 
 
 @functools.lru_cache(maxsize=32)
-def _robot(name: str) -> Any:
+def suite_robot(name: str) -> Any:
+    """The Robot of a suite arm name (``load_robot``, loaded once per process)."""
     from nfdi.study.setup import load_robot
 
     return load_robot(name)
@@ -107,7 +109,7 @@ def default_delta_of(arm: str) -> float:
     """The default δ of a suite arm (:func:`nfdi.study.setup.default_delta`)."""
     from nfdi.study.setup import default_delta
 
-    return default_delta(_robot(arm))
+    return default_delta(suite_robot(arm))
 
 
 @dataclass(frozen=True)
@@ -144,7 +146,7 @@ class BenchSpec:
         labels = {"arm": self.arm, "scenario": self.scenario, "bench_delta": self.delta,
                   "duration": self.duration, "polish": self.polish,
                   "default_delta": default_delta_of(self.arm)}
-        fields = scenario_fields(_robot(self.arm), self.scenario, self.delta, self.duration)
+        fields = scenario_fields(suite_robot(self.arm), self.scenario, self.delta, self.duration)
         return RunSpec(self.arm, self.controller, seed=self.seed,
                        scenario={"duration": self.duration, **fields}, arm=arm, plant=plant,
                        labels=labels, key=self.key)
@@ -334,7 +336,7 @@ def prepare_models(specs: Sequence[BenchSpec], cache: Path, executor: cf.Executo
 def _extract(arm: str, polish: bool, cache: str) -> str:
     from nfdi.study.setup import ArmSetup
 
-    ArmSetup(_robot(arm), polish=polish, model_cache=cache).model  # noqa: B018 (extracts)
+    ArmSetup(suite_robot(arm), polish=polish, model_cache=cache).model  # noqa: B018 (extracts)
     return arm
 
 

@@ -77,7 +77,7 @@ def write_snapshots(records: Sequence[dict[str, Any]], out: str | Path, *,
     """
     from nfdi.errors import ConfigError
     from nfdi.sim.result import Result
-    from nfdi.study.bench import _robot
+    from nfdi.study.bench import suite_robot
     from nfdi.viz.meshcat_html import snapshot
 
     folder = Path(out) / "snapshots"
@@ -89,7 +89,7 @@ def write_snapshots(records: Sequence[dict[str, Any]], out: str | Path, *,
             continue
         path = folder / f"{arm}-{rec['controller']}.html"
         try:
-            snapshot(Result.load(npz), path, robot=_robot(arm), fps=15.0,
+            snapshot(Result.load(npz), path, robot=suite_robot(arm), fps=15.0,
                      max_bytes=int(max_mb * 1e6),
                      title=f"nfdi bench — {arm} — {rec['controller']} (median run)")
         except ConfigError as exc:  # over the budget: listed, not fatal

@@ -19,17 +19,7 @@ from nfdi.sim.mujoco_plant import MuJoCoPlant, check_against_pinocchio
 X0 = (1.0, 1.0, -0.5, -2.0)
 
 
-@pytest.fixture(scope="module")
-def ur5():
-    return Robot.from_example("ur5")
-
-
-@pytest.fixture(scope="module")
-def panda():
-    return Robot.from_example("panda")
-
-
-@pytest.mark.parametrize("name", ["ur5", "panda"])
+@pytest.mark.parametrize("name", ["ur5", "panda7"])  # tests/conftest.py's arms
 def test_mass_matrix_and_bias_agree_with_pinocchio(name, request):
     """At 20 seeded states MuJoCo's M and C q̇ + g equal Pinocchio's to 1e-13 (relative);
     panda's finger joints are locked (fixed) in MuJoCo too."""

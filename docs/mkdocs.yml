@@ -33,6 +33,7 @@ nav:
       - nfdi.control.baselines: api/baselines.md
       - nfdi.sim: api/sim.md
       - nfdi.study: api/study.md
+      - nfdi.bench: api/bench.md
       - nfdi.viz: api/viz.md
 not_in_nav: |
   assets/katex/README.md

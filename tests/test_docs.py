@@ -1,8 +1,8 @@
 """Docstring coverage of nfdi's public API (python-control style docstring tests).
 
 1. Every public function and class named in the ``__all__`` of nfdi.robot, nfdi.fuzzy,
-   nfdi.control, nfdi.control.baselines, nfdi.sim and nfdi.viz has a docstring, and so does
-   every public method and property those classes define.
+   nfdi.control, nfdi.control.baselines, nfdi.sim, nfdi.viz and nfdi.bench has a docstring,
+   and so does every public method and property those classes define.
 2. The same for the ``__all__`` of every module of the package (``nfdi.__main__`` excluded:
    importing it runs the command).
 3. Every parameter of the central entry points (``extract_sector_model``, ``simulate``,
@@ -31,6 +31,7 @@ PUBLIC_PACKAGES = (
     "nfdi.control.baselines",
     "nfdi.sim",
     "nfdi.viz",
+    "nfdi.bench",
 )
 
 #: (import path, attribute) of the entry points whose every parameter must be documented.

@@ -1,9 +1,11 @@
 """Layering: every module of nfdi imports only its own layer or the layers below.
 
-robot → fuzzy → control → sim → viz → study → cli; the package root, ``errors``,
+robot → fuzzy → control → sim → viz → study → bench → cli; the package root, ``errors``,
 ``_checks``, ``_archive``, ``budget`` and the URDF reader (``nfdi.robot.urdf``) are layer 0
 (docs/src/architecture.md); ``nfdi.urdf`` is an alias of ``nfdi.robot.urdf`` kept for old
-imports, so it sits with the robot package.
+imports, so it sits with the robot package. The benchmark suite's former modules in the study
+layer (:data:`MOVED`) are deprecated aliases of their new home one layer up: the one upward
+import each of them makes is that alias.
 """
 
 from __future__ import annotations
@@ -15,7 +17,16 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 LAYERS = {"": 0, "errors": 0, "_checks": 0, "_archive": 0, "budget": 0, "urdf": 1, "robot": 1,
-          "fuzzy": 2, "control": 3, "sim": 4, "viz": 5, "study": 6, "cli": 7, "__main__": 7}
+          "fuzzy": 2, "control": 3, "sim": 4, "viz": 5, "study": 6, "bench": 7, "cli": 8,
+          "__main__": 8}
+#: Deprecated aliases (kept until nfdi 0.2.0) → the new modules they may import.
+MOVED = {
+    "nfdi.study.bench": {"nfdi.bench", "nfdi.bench.suite", "nfdi.bench.runs",
+                         "nfdi.bench.step_times"},
+    "nfdi.study.tuning": {"nfdi.bench", "nfdi.bench.tuning"},
+    "nfdi.study.leaderboard": {"nfdi.bench", "nfdi.bench.leaderboard"},
+    "nfdi.study.bench_report": {"nfdi.bench", "nfdi.bench.report"},
+}
 
 
 def _layer(module: str) -> int:
@@ -49,8 +60,15 @@ def test_every_module_imports_downward():
             continue  # the root's lazy re-exports (PEP 562) are strings, not imports
         own = _layer(module)
         bad += [f"{module} (layer {own}) imports {m} (layer {_layer(m)})"
-                for m in _imports(path) if _layer(m) > own]
+                for m in _imports(path) if _layer(m) > own and m not in MOVED.get(module, ())]
     assert bad == []
+
+
+def test_bench_sits_between_study_and_cli():
+    """The benchmark suite is its own layer: above the study layer, below the command line."""
+    assert LAYERS["study"] < LAYERS["bench"] < LAYERS["cli"]
+    assert _layer("nfdi.bench.suite") == LAYERS["bench"]
+    assert all(_layer(old) == LAYERS["study"] for old in MOVED)
 
 
 def test_import_nfdi_sim_loads_neither_study_nor_matplotlib():

@@ -71,7 +71,7 @@ def _executor(args: argparse.Namespace) -> Any:
 
 def run(args: argparse.Namespace) -> int:
     """Plan, run (or resume), then write the leaderboard and report."""
-    from nfdi.study import bench
+    from nfdi import bench
 
     out = Path(args.out)
     if args.retune:
@@ -101,7 +101,7 @@ def run(args: argparse.Namespace) -> int:
         table = json.loads((out / "step_times.json").read_text())
         header += ("\n## Controller step time (µs, median, single process, 1 s nominal run)\n\n"
                    + bench.step_time_markdown(table))
-    from nfdi.study.bench_report import write_outputs
+    from nfdi.bench.report import write_outputs
 
     paths = write_outputs(records, out, header=header, figures=not args.no_figures,
                           snapshots=args.snapshots)
@@ -128,7 +128,8 @@ def _header(records: list[dict[str, Any]], planned: int, wall: float,
 
 
 def _retune(args: argparse.Namespace, out: Path) -> int:
-    from nfdi.study import bench, tuning
+    from nfdi import bench
+    from nfdi.bench import tuning
 
     arms = args.arms or list(bench.ARMS)
     ctrls = [c for c in (args.controllers or tuning.TUNED_CONTROLLERS)

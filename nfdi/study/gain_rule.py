@@ -15,7 +15,7 @@ model only — never typed per robot:
    with e_ref = 0.1 rad: ω δ ≤ 0.2 (the computed-torque design's ω = 10 rad/s at δ = 20 ms),
    and a stiffness m_l ω² that spends the torque left after gravity on an e_ref error.
 3. **One scale per (arm, controller)**, ω_c,l = s_c ω_l, tuned once at the arm's default δ
-   (:mod:`nfdi.study.tuning`); at another δ the rule re-derives the gains from the same s_c.
+   (:mod:`nfdi.bench.tuning`); at another δ the rule re-derives the gains from the same s_c.
 4. **Gains** from ω = ω_c (ζ = 1; r₀ uses the base ω of step 2, not the scaled one):
 
    ==============  ==========================================================================

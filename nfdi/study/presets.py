@@ -8,7 +8,7 @@ Every controller's gains come from :mod:`nfdi.study.gain_rule`; a preset only sa
 input the rule gets:
 
 - :data:`TUNED` — for each suite arm and controller the bandwidth scale s_c the tuning search
-  chose (:mod:`nfdi.study.tuning`, re-run with ``nfdi bench --retune``), with its provenance
+  chose (:mod:`nfdi.bench.tuning`, re-run with ``nfdi bench --retune``), with its provenance
   (δ, candidates, tuning reference and seeds, score, whether the controller met the tracking
   criterion). The rule turns s_c into gains at any δ.
 - :data:`HAND_TUNED` — the shipped two-link arm's gains (docs/src/theory.md §8 and the baselines'
@@ -62,7 +62,7 @@ HAND_TUNED: dict[str, dict[str, dict[str, Any]]] = {
 
 #: Tuned bandwidth scales: TUNED[arm][controller] = {"scale": s_c, "score": tuning score
 #: (rad), "meets": the tracking criterion, "delta": δ (s) of the search}. Written by the tuning
-#: search (nfdi.study.tuning: candidates 2^(k/2), k = −4..3, seeds 100 and 101, 3 s runs on
+#: search (nfdi.bench.tuning: candidates 2^(k/2), k = −4..3, seeds 100 and 101, 3 s runs on
 #: the tuning reference), run on 2026-12-15 with ``nfdi bench --retune``; re-run at 23:21 UTC
 #: on the study-layer harness: the same scales on every arm, so100 re-tuned with its gripper
 #: joint locked (5 joints). See the docstring.

@@ -119,7 +119,7 @@ def test_rescale_at_own_delta_is_identity_and_unknown_names_fail():
 
 def test_tuning_keeps_a_one_step_margin():
     """The chosen scale's next larger neighbour is admissible; else the best admissible."""
-    from nfdi.study.tuning import choose
+    from nfdi.bench.tuning import choose
 
     def cand(scale, score, ok):
         return {"scale": scale, "score": score, "admissible": ok}

@@ -1,4 +1,5 @@
-"""The benchmark suite (nfdi.study.bench, leaderboard, bench_report) and ``nfdi bench``."""
+"""The benchmark suite (nfdi.bench: suite, runs, step_times, leaderboard, report) and
+``nfdi bench``."""
 
 import csv
 import json
@@ -6,9 +7,9 @@ import json
 import numpy as np
 import pytest
 
+from nfdi.bench import DELTAS, plan
+from nfdi.bench.leaderboard import Cell, compare
 from nfdi.cli import main
-from nfdi.study.bench import DELTAS, plan
-from nfdi.study.leaderboard import Cell, compare
 from nfdi.study.statistics import summarize
 
 
@@ -89,7 +90,7 @@ def test_bench_cli_writes_every_output_and_resumes(tmp_path):
 def test_scenarios_carry_their_documented_stresses():
     """Payload 20 % of the moving mass at the tool at T/2; friction 0.5 %/1 % of τ_max; noise;
     one period of delay; MuJoCo with armature and damping — as the runs build them."""
-    from nfdi.study.bench import BenchSpec, moving_mass
+    from nfdi.bench.suite import BenchSpec, moving_mass
     from nfdi.study.runner import build_run
 
     def built(scenario, controller="ct-exact"):
@@ -112,7 +113,7 @@ def test_scenarios_carry_their_documented_stresses():
 
 def test_step_time_pass_times_every_controller_in_this_process():
     """The single-process timing pass gives a median step time (µs) per arm and controller."""
-    from nfdi.study.bench import step_times
+    from nfdi.bench import step_times
 
     table = step_times(["two_link"], ["pd-g", "ct-perturbed"], duration=0.4)
     assert set(table["two_link"]) == {"pd-g", "ct-perturbed"}

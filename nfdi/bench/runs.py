@@ -1,0 +1,146 @@
+"""Running the suite: each run's figures, the suite's runs through the study layer, and the
+saved records.
+
+    from nfdi.bench import plan, run_bench
+    records = run_bench(plan(tier="quick"), out="bench-quick", workers=2)
+
+Each run's record holds :func:`run_metrics` (per-joint figures after the first second and a
+decimated error/torque trace) as ``summary``; records and Results go to
+``out/runs/<key>.json`` / ``.npz`` as they finish (atomic), so an interrupted suite resumes
+where it stopped (:func:`~nfdi.study.runner.run_many`).
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import json
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from nfdi.bench.suite import BenchSpec, suite_robot
+
+__all__ = ["SETTLE", "SETTLING_BAND", "TRACE_POINTS", "bench_record", "load_records",
+           "prepare_models", "run_bench", "run_metrics"]
+
+#: Metrics skip the first second (the initial 0.1 rad error).
+SETTLE = 1.0
+#: |e| band (rad) of the settling time.
+SETTLING_BAND = 0.02
+#: Points of the decimated trace kept per run (for the report's plots).
+TRACE_POINTS = 200
+
+
+def run_metrics(result: Any, record: dict[str, Any] | None = None) -> dict[str, Any]:
+    """Per-joint figures after the first second, the score, and a decimated trace
+    (``run_many``'s ``summarize``: kept as ``record["summary"]``)."""
+    t, e, u = result.t, result.q - result.q_d, result.u
+    tk = t[:-1]
+    after = tk >= SETTLE - 1e-9
+    T = float(t[-1])
+    out: dict[str, Any] = {"recorded": T, "n": int(result.n),
+                           "joints": list(result.meta.get("joint_names") or [])}
+    if not after.any():
+        out["score"] = None
+        return out
+    rms = np.sqrt(np.mean(e[:-1][after] ** 2, axis=0))
+    out["metrics"] = _joint_metrics(t, e, u, result.saturated, after, rms)
+    out["score"] = float(np.mean(rms)) if np.all(np.isfinite(rms)) else None
+    idx = np.unique(np.linspace(0, len(tk) - 1, min(TRACE_POINTS, len(tk))).astype(int))
+    out["trace"] = {"t": tk[idx].round(4).tolist(),
+                    "e_norm": np.linalg.norm(e[:-1][idx], axis=1).tolist(),
+                    "u_norm": np.linalg.norm(u[idx], axis=1).tolist()}
+    return out
+
+
+def _joint_metrics(t: np.ndarray, e: np.ndarray, u: np.ndarray, saturated: np.ndarray,
+                   after: np.ndarray, rms: np.ndarray) -> dict[str, Any]:
+    from nfdi.sim.metrics import settling_time
+
+    T = float(t[-1])
+    ea, ua = e[:-1][after], u[after]
+    last = t[:-1] >= 0.8 * T - 1e-9
+    return {
+        "rms": rms.tolist(),
+        "rms_last20": np.sqrt(np.mean(e[:-1][last] ** 2, axis=0)).tolist(),
+        "max_error": np.max(np.abs(ea), axis=0).tolist(),
+        "settling": settling_time(t, e, SETTLING_BAND, T),
+        "torque_rms": np.sqrt(np.mean(ua * ua, axis=0)).tolist(),
+        "torque_peak": np.max(np.abs(ua), axis=0).tolist(),
+        "saturation": float(np.mean(saturated[after])),
+        "chattering": (np.mean(np.abs(np.diff(ua, axis=0)), axis=0).tolist()
+                       if ua.shape[0] > 1 else None),
+    }
+
+
+def bench_record(record: dict[str, Any]) -> dict[str, Any]:
+    """The leaderboard's flat row of a ``run_many`` record (labels, status, gains, summary)."""
+    labels = ("arm", "scenario", "duration", "polish", "default_delta")
+    row = {k: record.get(k) for k in ("key", "controller", "seed", "status", "diverged_at",
+                                      "error", "wall_time")}
+    row.update({k: record.get(k) for k in labels})
+    row["delta"], row["control_delta"] = record.get("bench_delta"), record.get("delta")
+    row["config"] = _gains_of(record.get("config") or {})
+    row.update(record.get("summary") or {"score": None})
+    return row
+
+
+def _gains_of(config: dict[str, Any]) -> dict[str, Any]:
+    drop = {"model_source", "layer_q", "layer_qv"}
+    return {k: v for k, v in config.items() if k not in drop and not isinstance(v, dict)}
+
+
+# ---------------------------------------------------------------------- many runs
+def run_bench(specs: Sequence[BenchSpec], out: str | Path, *, workers: int = 2,
+              executor: cf.Executor | None = None, resume: bool = True,
+              progress: bool = True) -> list[dict[str, Any]]:
+    """Run ``specs`` through :func:`~nfdi.study.runner.run_many` into ``out``; the flat
+    records (:func:`bench_record`) of every finished run.
+
+    The sector models of the arms with a DNF run are extracted first, one per arm in
+    parallel, into ``out/models`` (every run then loads and re-times its arm's model).
+    """
+    from nfdi.study.runner import default_executor, run_many
+
+    out = Path(out)
+    cache = out / "models"
+    own = executor is None
+    pool = default_executor(workers) if own else executor
+    try:
+        prepare_models(specs, cache, pool)
+        records = run_many([s.run_spec(cache) for s in specs], executor=pool, out=out,
+                           resume=resume, progress=progress, summarize=run_metrics,
+                           desc="nfdi bench")
+    finally:
+        if own:
+            pool.shutdown(wait=True, cancel_futures=True)
+    return [bench_record(r) for r in records]
+
+
+def prepare_models(specs: Sequence[BenchSpec], cache: Path, executor: cf.Executor) -> None:
+    """Extract (or find in ``cache``) the sector model of every arm that has a DNF run."""
+    arms = sorted({(s.arm, s.polish) for s in specs if s.controller == "dnf"})
+    futures = [executor.submit(_extract, arm, polish, str(cache)) for arm, polish in arms]
+    for fut in futures:
+        fut.result()
+
+
+def _extract(arm: str, polish: bool, cache: str) -> str:
+    from nfdi.study.setup import ArmSetup
+
+    ArmSetup(suite_robot(arm), polish=polish, model_cache=cache).model  # noqa: B018 (extracts)
+    return arm
+
+
+def load_records(specs: Sequence[BenchSpec], out: str | Path) -> list[dict[str, Any]]:
+    """The flat records of the planned runs already in ``out/runs`` (no re-run, no check)."""
+    rows = []
+    for spec in specs:
+        path = Path(out) / "runs" / f"{spec.key}.json"
+        try:
+            rows.append(bench_record(json.loads(path.read_text())))
+        except (OSError, ValueError):
+            continue
+    return rows

@@ -1,0 +1,241 @@
+"""The tuning budget: one equal 1-D search over the bandwidth scale s_c per (arm, controller).
+
+Every controller gets the same budget on every arm: the rule's gains
+(:mod:`nfdi.study.gain_rule`) at each of the :data:`CANDIDATES` scales s_c, at the arm's
+default δ, on a *tuning* scenario the benchmark's test scenarios do not use:
+
+- reference: q_d,l(t) = q_c,l + a_l sin(1.7 t + φ_l), a_l = min(0.2 rad, 0.4 × half range),
+  φ_l from π/2 down to 0 (the test reference: 0.3 rad, 1 rad/s, phases 0 up to π/2);
+- start 0.1 rad away from the reference, at rest on the reference's velocity;
+- T = :data:`TUNING_DURATION` s, saturated at the URDF efforts, nominal plant;
+- seeds :data:`TUNING_SEEDS` (priors / perturbed models; the test seeds are 0..K−1) for the
+  seeded controllers, one run for the others.
+
+Score of a candidate: mean over seeds of the mean over joints of the RMS error after the first
+second (rad). A candidate is *admissible* when no run diverged and no run saturated more than
+:data:`MAX_SATURATION` of its steps after the first second; the search keeps the admissible
+candidate of lowest score whose next larger scale is admissible too (:func:`choose`: a
+one-step stability margin — on xarm7 the computed torque's largest admissible scale 2.83
+diverged within 0.06 s on the test scenario), or the lowest admissible, or the lowest score.
+It *meets* the tracking criterion when it is admissible and every joint's RMS error after
+1 s is ≤ :data:`TRACK_BAND` (the leaderboard's "tracks"); one that does not is reported
+with ``meets = False`` and its best gains, never dropped.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import datetime as _dt
+import functools
+import json
+import math
+import time
+from collections.abc import Iterable, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from nfdi.errors import DivergenceError
+from nfdi.study.gain_rule import family_of
+
+__all__ = [
+    "CANDIDATES",
+    "MAX_SATURATION",
+    "TUNED_CONTROLLERS",
+    "TUNING_DURATION",
+    "TUNING_SEEDS",
+    "choose",
+    "meets_criterion",
+    "presets_source",
+    "run_metrics",
+    "tune",
+    "tune_one",
+    "tuning_scenario",
+]
+
+#: The bandwidth scales tried, 2^(k/2) for k = −4..3.
+CANDIDATES: tuple[float, ...] = (0.25, 0.354, 0.5, 0.707, 1.0, 1.414, 2.0, 2.828)
+#: Prior / perturbation seeds of the tuning runs (disjoint from the test seeds 0..K−1).
+TUNING_SEEDS: tuple[int, ...] = (100, 101)
+#: Tuning run length (s).
+TUNING_DURATION = 3.0
+#: A candidate is admissible when it saturates at most this fraction of the steps after 1 s.
+MAX_SATURATION = 0.2
+#: ... and the chosen one *meets* the criterion when every joint's RMS is within this (rad).
+TRACK_BAND = 0.05
+#: Controllers the search tunes (ct-nominal and dct-nominal reuse the exact model's scale:
+#: on the tuning scenario's nominal plant the two are the same controller).
+TUNED_CONTROLLERS: tuple[str, ...] = (
+    "dnf", "dnn", "ct-exact", "ct-perturbed", "dct-exact", "dct-perturbed", "pd-g",
+    "slotine-li",
+)
+SEEDED = frozenset({"dnf", "ct-perturbed", "dct-perturbed", "slotine-li"})
+_SETTLE = 1.0  # s: metrics after the first second
+
+
+def tuning_reference(arm: Any) -> Any:
+    """The tuning reference of an :class:`~nfdi.study.setup.ArmSetup` (module docstring)."""
+    from nfdi.sim.reference import SinusoidReference
+
+    robot = arm.robot
+    lo, hi = robot.position_lower, robot.position_upper
+    half = np.where(np.isfinite(hi - lo), 0.5 * (hi - lo), np.inf)
+    amp = np.minimum(0.2, 0.4 * half)
+    phases = np.linspace(np.pi / 2, 0.0, robot.n)
+    centre = np.where(np.isfinite(lo + hi), 0.5 * (lo + hi), 0.0)
+    return SinusoidReference(amp, np.full(robot.n, 1.7), phases=phases, offsets=centre)
+
+
+def tuning_scenario(arm: Any, seed: int) -> Any:
+    """The tuning scenario of an ArmSetup at its δ, noise-free (``seed`` recorded)."""
+    return arm.scenario(TUNING_DURATION, reference=tuning_reference(arm), saturate=True,
+                        seed=seed, name=f"tuning-{arm.robot.name}")
+
+
+def run_metrics(result: Any, diverged: bool) -> dict[str, Any]:
+    """Score inputs of one run: RMS after 1 s per joint, saturation fraction after 1 s."""
+    t = result.t[:-1]
+    after = t >= _SETTLE - 1e-9
+    if diverged or not after.any():
+        return {"diverged": True, "rms": None, "saturation": None,
+                "diverged_at": float(result.t[-1])}
+    e = (result.q - result.q_d)[:-1][after]
+    return {"diverged": False, "rms": np.sqrt(np.mean(e * e, axis=0)).tolist(),
+            "saturation": float(np.mean(result.saturated[after])), "diverged_at": None}
+
+
+def _candidate_runs(arm: Any, controller: str, scale: float) -> list[dict[str, Any]]:
+    from nfdi.sim.closed_loop import simulate
+    from nfdi.study.presets import gains_for
+
+    seeds = TUNING_SEEDS if controller in SEEDED else (None,)
+    gains = gains_for(arm, controller, scale)
+    runs = []
+    for seed in seeds:
+        scenario = tuning_scenario(arm, seed or 0)
+        ctrl = arm.controller(controller, seed=seed, scenario=scenario, **gains)
+        try:
+            result, diverged = simulate(arm.robot, ctrl, scenario, progress=False), False
+        except DivergenceError as exc:
+            result, diverged = exc.partial_result, True
+        runs.append({"seed": seed, **run_metrics(result, diverged)})
+    return runs
+
+
+@functools.lru_cache(maxsize=16)
+def _tuning_arm(name: str) -> Any:
+    """The ArmSetup of a suite arm with its defaults (one per process)."""
+    from nfdi.study.setup import ArmSetup
+
+    return ArmSetup(name)
+
+
+def _candidate_summary(scale: float, runs: list[dict[str, Any]]) -> dict[str, Any]:
+    diverged = any(r["diverged"] for r in runs)
+    score = math.inf if diverged else float(np.mean([np.mean(r["rms"]) for r in runs]))
+    sat = None if diverged else max(r["saturation"] for r in runs)
+    admissible = (not diverged) and sat <= MAX_SATURATION
+    worst = None if diverged else max(max(r["rms"]) for r in runs)
+    return {"scale": scale, "score": score, "max_saturation": sat, "diverged": diverged,
+            "admissible": admissible, "worst_joint_rms": worst,
+            "tracks": admissible and worst <= TRACK_BAND, "runs": runs}
+
+
+def choose(table: list[dict[str, Any]]) -> dict[str, Any]:
+    """The chosen candidate: lowest score among the admissible ones with a margin — the next
+    larger scale is admissible too (the largest candidate has no such evidence) —, else the
+    lowest admissible score, else the lowest score."""
+    ok = [c["admissible"] for c in table]
+    margin = [c for i, c in enumerate(table) if ok[i] and i + 1 < len(table) and ok[i + 1]]
+    pool = margin or [c for c in table if c["admissible"]] or table
+    return min(pool, key=lambda c: c["score"])
+
+
+def tune_one(arm_name: str, controller: str) -> dict[str, Any]:
+    """The search for one (arm, controller): every candidate, the chosen scale, provenance."""
+    t0 = time.perf_counter()
+    arm = _tuning_arm(arm_name)
+    family_of(controller)
+    table = [_candidate_summary(s, _candidate_runs(arm, controller, s)) for s in CANDIDATES]
+    best = choose(table)
+    return {
+        "arm": arm_name, "controller": controller, "scale": best["scale"],
+        "score": None if math.isinf(best["score"]) else best["score"],
+        "meets": bool(best["tracks"]), "delta": arm.delta, "candidates": table,
+        "seeds": list(TUNING_SEEDS) if controller in SEEDED else [],
+        "duration": TUNING_DURATION, "wall_time": time.perf_counter() - t0,
+        "date": _dt.date.today().isoformat(),
+    }
+
+
+def tune(arms: Sequence[str], controllers: Iterable[str] = TUNED_CONTROLLERS, *,
+         executor: cf.Executor | None = None, out: str | Path | None = None,
+         progress: bool = True) -> list[dict[str, Any]]:
+    """Run :func:`tune_one` for every (arm, controller) on ``executor`` (default 2 processes).
+
+    Each finished search is appended to ``out/tuning.jsonl`` (when ``out`` is given) at once.
+    """
+    jobs = [(a, c) for a in arms for c in controllers]
+    own = executor is None
+    pool = cf.ProcessPoolExecutor(max_workers=2) if own else executor
+    path = None if out is None else Path(out) / "tuning.jsonl"
+    if path is not None:
+        path.parent.mkdir(parents=True, exist_ok=True)
+    results = []
+    try:
+        futures = {pool.submit(tune_one, a, c): (a, c) for a, c in jobs}
+        bar = _bar(len(futures), progress)
+        for fut in cf.as_completed(futures):
+            rec = fut.result()
+            results.append(rec)
+            if path is not None:
+                with path.open("a") as fh:
+                    fh.write(json.dumps(rec) + "\n")
+            if bar is not None:
+                bar.update(1)
+                bar.set_postfix_str(f"{rec['arm']}/{rec['controller']} s={rec['scale']}")
+        if bar is not None:
+            bar.close()
+    finally:
+        if own:
+            pool.shutdown()
+    order = {(a, c): i for i, (a, c) in enumerate(jobs)}
+    return sorted(results, key=lambda r: order[(r["arm"], r["controller"])])
+
+
+def _bar(total: int, show: bool) -> Any:
+    if not show:
+        return None
+    from tqdm import tqdm
+
+    return tqdm(total=total, desc="tuning", unit="search")
+
+
+def meets_criterion(rec: dict[str, Any]) -> bool:
+    """Whether the chosen candidate of a search record meets the tracking criterion."""
+    best = choose(rec["candidates"])
+    if not best["admissible"]:
+        return False
+    return max(max(r["rms"]) for r in best["runs"]) <= TRACK_BAND
+
+
+def presets_source(results: Iterable[dict[str, Any]]) -> str:
+    """The ``TUNED`` literal of :mod:`nfdi.study.presets` for these search results."""
+    table: dict[str, dict[str, Any]] = {}
+    for rec in results:
+        best = choose(rec["candidates"])
+        score = None if math.isinf(best["score"]) else best["score"]
+        table.setdefault(rec["arm"], {})[rec["controller"]] = {
+            "scale": best["scale"],
+            "score": None if score is None else float(f"{score:.4g}"),
+            "meets": meets_criterion(rec), "delta": rec["delta"],
+        }
+    lines = ["TUNED: dict[str, dict[str, dict[str, Any]]] = {"]
+    for arm, entries in table.items():
+        lines.append(f"    {arm!r}: {{")
+        for ctrl, entry in entries.items():
+            lines.append(f"        {ctrl!r}: {entry!r},")
+        lines.append("    },")
+    lines.append("}")
+    return "\n".join(lines) + "\n"

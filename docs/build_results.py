@@ -71,7 +71,9 @@ def _table(head: list[str], rows: list[list[str]]) -> str:
 
 def _git_date(path: Path) -> str:
     try:
-        out = subprocess.run(["git", "log", "-1", "--format=%cs", "--", str(path)], cwd=ROOT,
+        # the last commit that added or changed the file (a move is not a new measurement)
+        out = subprocess.run(["git", "log", "-1", "--follow", "--diff-filter=AM", "--format=%cs",
+                              "--", str(path)], cwd=ROOT,
                              capture_output=True, text=True, timeout=30, check=False).stdout
     except OSError:
         out = ""
@@ -254,6 +256,8 @@ def choices_section(ablation: dict[str, Any], reproduce: dict[str, Any]) -> str:
 
 
 BENCH = ROOT / "benchmarks" / "results"
+#: The benchmark suite's committed full run (``nfdi bench``; docs/data/bench/README.md).
+BENCH_SUITE = ROOT / "docs" / "data" / "bench"
 
 
 def leaderboard_section(text: str) -> str:
@@ -275,7 +279,7 @@ SOURCES: dict[str, tuple[Path, str, Callable[[Any], str]]] = {
                            control_step_section),
     "bench-simulate": (BENCH / "simulate.json", "python benchmarks/simulate.py",
                        simulate_section),
-    "leaderboard": (BENCH / "bench" / "leaderboard.md", "nfdi bench --workers 2",
+    "leaderboard": (BENCH_SUITE / "leaderboard.md", "nfdi bench --workers 2",
                     leaderboard_section),
 }
 

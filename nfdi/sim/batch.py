@@ -44,14 +44,10 @@ import numpy as np
 
 from nfdi.control.base import Controller
 from nfdi.errors import ConfigError, DivergenceError
-from nfdi.sim.closed_loop import (
-    SimulationInterrupted,
-    _progress_bar,
-    blas_thread_limit,
-    prepare_run,
-)
+from nfdi.sim.closed_loop import SimulationInterrupted, blas_thread_limit, prepare_run
 from nfdi.sim.friction import resolve_friction
 from nfdi.sim.pinocchio_plant import PinocchioPlant, _rk4_matrices, rk4
+from nfdi.sim.progress import progress_bar
 from nfdi.sim.result import Result
 from nfdi.sim.scenario import Scenario
 
@@ -259,7 +255,7 @@ class _Batch:
         runs, K = self.runs, self.runs[0].K
         for run in runs:
             run.begin()
-        bar = _progress_bar(K, runs[0].scenario.name or "simulate_many", self.progress)
+        bar = progress_bar(K, runs[0].scenario.name or "simulate_many", self.progress)
         try:
             with np.errstate(over="ignore", invalid="ignore"):
                 for run in runs:

@@ -10,7 +10,7 @@ from nfdi.control.dnf import DNFController
 from nfdi.control.gains import DNFGains
 from nfdi.errors import ConfigError
 from nfdi.fuzzy import extract_sector_model
-from nfdi.sim import closed_loop
+from nfdi.sim import recording
 from nfdi.sim.closed_loop import simulate
 from nfdi.sim.metrics import compute_metrics
 from nfdi.sim.scenario import paper_experiment
@@ -77,7 +77,7 @@ def test_record_every_is_validated_and_long_runs_print_an_estimate(two_link, mon
                                                                    capsys, runs):
     with pytest.raises(ConfigError, match="record_every must be an integer ≥ 1"):
         paper_experiment(1).replace(record_every=0)
-    monkeypatch.setattr(closed_loop, "LONG_RUN_STEPS", 10)
+    monkeypatch.setattr(recording, "LONG_RUN_STEPS", 10)
     simulate(two_link, ConstantController(2),
              paper_experiment(1).replace(duration=1.0, disturbances=(), record_every=5),
              progress=False)

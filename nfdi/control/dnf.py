@@ -33,6 +33,10 @@ and the n-vector tail (p_a, the sector, sat, u) runs in Python floats. The plain
 law, term by term, is :class:`nfdi.control.dnf_reference.ReferenceDNF`; the two agree to
 round-off (tests/control/test_dnf_reference.py).
 The controller reads the model's antecedents and the priors only, never the true consequents.
+
+Kept apart from the law: the arrays' layouts (the paper's order of Ŵ and Y, the internal
+stack, L and the views of L ξ: :mod:`nfdi.control.dnf_layout`), what the controller refuses
+(:mod:`nfdi.control.dnf_checks`) and what it reports (:mod:`nfdi.control.dnf_diagnostics`).
 """
 
 from __future__ import annotations
@@ -45,139 +49,30 @@ import numpy as np
 from scipy.linalg import get_blas_funcs
 
 from nfdi.control.base import Controller
-from nfdi.control.gains import DNFGains
-from nfdi.errors import (
-    ConfigError,
-    ExtractionError,
-    ModelMismatchError,
-    NonFiniteStateError,
-    ShapeError,
-    WrongShapeError,
+from nfdi.control.dnf_checks import (
+    check_certificate,
+    check_priors_owner,
+    checked_priors,
+    checked_state,
+    checked_weights,
+    model_box,
+    outside_box_message,
+    premise_bounds,
+    refused_step,
 )
+from nfdi.control.dnf_diagnostics import DIAGNOSTIC_KEYS, DNFReadouts
+from nfdi.control.dnf_layout import (
+    internal_weights,
+    linear_map,
+    regressor_vector,
+    step_buffers,
+    weights_to_paper_layout,
+)
+from nfdi.control.gains import DNFGains
+from nfdi.errors import ConfigError, ShapeError
 from nfdi.fuzzy.rules import RuleBase
 
 __all__ = ["DIAGNOSTIC_KEYS", "DNFController", "regressor_vector", "weights_to_paper_layout"]
-
-DIAGNOSTIC_KEYS = (
-    "u_I",
-    "u_Ic",
-    "u_Ia",
-    "u_p",
-    "u_n",
-    "W_norm",
-    "p",
-    "h",
-    "sector_hit",
-    "premise_clipped",
-    "S",
-    "S0",
-    "Se",
-    "x_hat",
-    "learning_frozen",
-    "sector",
-    "dnf_error",
-    "outside_box",
-)
-
-
-def regressor_vector(theta: np.ndarray, h_bar: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """Y = [θ ⊗ h̄; θ ⊗ x; θ] ∈ R^{(3n+1) m} in the paper's order.
-
-    docs/src/theory.md §5, eq. (22).
-    """
-    theta = np.asarray(theta, dtype=float)
-    return np.concatenate([np.outer(theta, h_bar).ravel(), np.outer(theta, x).ravel(), theta])
-
-
-def weights_to_paper_layout(per_rule: np.ndarray) -> np.ndarray:
-    """(m, n, 3n+1) per-rule blocks [ΔM_i | ΔA_i | Δb_i] → Ŵ (n, (3n+1) m) of eq. (22)."""
-    m, n, _ = per_rule.shape
-    wm = per_rule[:, :, :n].transpose(1, 0, 2).reshape(n, m * n)
-    wa = per_rule[:, :, n : 3 * n].transpose(1, 0, 2).reshape(n, 2 * n * m)
-    wb = per_rule[:, :, 3 * n].T
-    return np.concatenate([wm, wa, wb], axis=1)
-
-
-def _per_rule_from_paper_layout(w: np.ndarray, m: int, n: int) -> np.ndarray:
-    out = np.empty((m, n, 3 * n + 1))
-    out[:, :, :n] = w[:, : m * n].reshape(n, m, n).transpose(1, 0, 2)
-    out[:, :, n : 3 * n] = w[:, m * n : 3 * m * n].reshape(n, m, 2 * n).transpose(1, 0, 2)
-    out[:, :, 3 * n] = w[:, 3 * m * n :].T
-    return out
-
-
-def _premise_bounds(model: Any) -> tuple[np.ndarray, np.ndarray] | None:
-    """(z_min, z_max) of the model's antecedents (its rule base's lower, upper), if it has
-    them."""
-    for owner in (getattr(model, "rules", None), model):
-        if owner is not None and hasattr(owner, "lower") and hasattr(owner, "upper"):
-            return (np.asarray(owner.lower, dtype=float).ravel(),
-                    np.asarray(owner.upper, dtype=float).ravel())
-    return None
-
-
-def _linear_map(n: int, lam, r, r0, a, eta, delta) -> np.ndarray:
-    """L ξ = [φ̂; ψ; φ; S_e; S_0; S; x̂(k+1); q̂ − q_d; η r S_e; r S_e], ξ = [x; x̂; x_d; x_d⁺; 1]."""
-    two, width = 2 * n, 8 * n + 1
-    eye = np.eye(two)
-
-    def sel(block: int) -> np.ndarray:  # 2n × width selector of x, x̂, x_d(k), x_d(k+1)
-        out = np.zeros((two, width))
-        out[:, block * two : (block + 1) * two] = eye
-        return out
-
-    X, Xh, Xd, Xd1 = sel(0), sel(1), sel(2), sel(3)
-    one = np.zeros((1, width))
-    one[0, -1] = 1.0
-    zero = np.zeros((1, width))
-    Cm = np.hstack([np.diag(lam), np.eye(n)])  # metric C = [Λ, I]
-    Q, V = np.hstack([np.eye(n), np.zeros((n, n))]), np.hstack([np.zeros((n, n)), np.eye(n)])
-    ald = np.diag(a * lam * delta - 1.0)  # a Λ δ − I
-    Se, S0, S = Cm @ (X - Xh), Cm @ (Xh - Xd), Cm @ (X - Xd)
-    Cdd = Cm @ (Xd - Xd1)
-    h_hat = ald @ V @ Xh + np.diag(1.0 - r0) @ S0 + Cdd
-    v = ald @ V @ (X - Xh) + np.diag(1.0 - r) @ Se
-    h_bar = ald @ V @ X + np.diag(1.0 - r) @ S + Cdd + np.diag(r - r0) @ S0
-    q_next = Q @ Xh + np.diag(a * delta) @ V @ Xh
-    qd_next = np.diag(r0) @ S0 - np.diag(lam) @ (q_next - Q @ Xd1) + V @ Xd1
-    blocks = [h_hat, Xh, one, v, X - Xh, zero, h_bar, X, one, Se, S0, S, q_next, qd_next]
-    blocks += [Q @ (Xh - Xd), np.diag(eta * r) @ Se, np.diag(r) @ Se]
-    return np.vstack(blocks)
-
-
-def _check_certificate(model: Any, allow_uncertified: bool) -> None:
-    """Refuse a model whose exactness certificate failed (unless the caller allows it)."""
-    cert = getattr(model, "certificate", None)
-    if cert is None or allow_uncertified or getattr(cert, "passed", True):
-        return
-    raise ExtractionError(
-        f"the sector model's certificate FAILED ({cert}): the model is not exact over its "
-        "state box, so the controller's blend of rules is not the robot; re-extract it (more "
-        "samples, a wider margin) or pass allow_uncertified=True (nfdi simulate "
-        "--allow-uncertified) to use it anyway"
-    )
-
-
-def _check_priors_owner(model: Any, priors: Any) -> None:
-    """Priors that say which model they were built from must name this one (δ, fingerprint)."""
-    meta = getattr(priors, "meta", None)
-    if not isinstance(meta, dict):
-        return
-    built = meta.get("delta")
-    if built is not None and not math.isclose(float(built), float(model.delta), rel_tol=1e-12):
-        raise ModelMismatchError(
-            f"the priors were built from a model at δ = {built} s (M⁰ = D/δ), but the "
-            f"controller's model has δ = {model.delta} s; build them from this model "
-            "(model.rule_priors(...), model.physical_priors(...))"
-        )
-    owner, mine = meta.get("model_fingerprint"), getattr(model, "fingerprint", None)
-    if owner is not None and mine is not None and owner != mine:
-        raise ModelMismatchError(
-            f"the priors were built from another sector model (fingerprint {owner}; this "
-            f"model's is {mine}: another robot, state box or premises); build them from this "
-            "model (model.rule_priors(...), model.physical_priors(...))"
-        )
-
 
 _NEXT_SET = (1, 2, 0)  # the step buffer set after set i
 _add_reduce = np.add.reduce
@@ -186,7 +81,7 @@ _multiply, _concatenate, _array = np.multiply, np.concatenate, np.array
 # (ndarray.dot(b, out) is used in the hot path: the method skips np.dot's dispatch, ~0.3 µs)
 
 
-class DNFController(Controller):
+class DNFController(DNFReadouts, Controller):
     r"""Neuro-fuzzy dynamic-inversion adaptive controller (docs/src/theory.md §3–§6).
 
     Each step returns $u(k) = u_I(k) + u_p(k) + u_n(k)$ (theory.md §5): the dynamic
@@ -242,8 +137,8 @@ class DNFController(Controller):
         g = DNFGains() if gains is None else gains
         if not isinstance(g, DNFGains):
             raise ConfigError(f"gains must be a DNFGains, got {type(g).__name__}")
-        _check_certificate(model, allow_uncertified)
-        _check_priors_owner(model, priors)
+        check_certificate(model, allow_uncertified)
+        check_priors_owner(model, priors)
         self.gains, self.model, self.name = g, model, name
         n, m = int(model.n), int(model.n_rules)
         self.n, self.m = n, m
@@ -256,49 +151,22 @@ class DNFController(Controller):
         nk = n * K
         self._nk = nk
 
-        per_rule = np.zeros((m, n, K))  # priors → per-rule blocks [M0 | A0 | b0]
-        for key, shape, cols in (
-            ("M", (m, n, n), slice(0, n)),
-            ("A", (m, n, 2 * n), slice(n, 3 * n)),
-            ("b", (m, n), 3 * n),
-        ):
-            if not hasattr(priors, key):
-                raise ConfigError(
-                    f"priors must be a RuleBase with consequents M, A, b (e.g. "
-                    f"model.rule_priors(0.5, seed)), got {type(priors).__name__}")
-            arr = np.asarray(getattr(priors, key), dtype=float)
-            if arr.shape != shape:
-                raise ModelMismatchError(
-                    f"priors.{key} has shape {arr.shape}; the model ({n} joints, {m} rules) "
-                    f"needs {shape}"
-                )
-            if not np.all(np.isfinite(arr)):
-                raise ConfigError(f"priors.{key} contains non-finite values")
-            per_rule[:, :, cols] = arr
+        per_rule = checked_priors(priors, n, m)  # per-rule blocks [M0 | A0 | b0]
         self._PW = np.zeros((2 * nk, m))  # rows: blended-prior then blended-weight entries
         self._PW[:nk] = per_rule.transpose(1, 2, 0).reshape(nk, m)
         self._W = self._PW[nk:]  # (n K, m) contiguous view: Ŵ, per joint row a, column c
 
-        self._W0 = None
-        if W0 is not None:
-            w0 = np.asarray(W0, dtype=float)
-            if w0.shape != (n, self.nr):
-                raise WrongShapeError("W0", (n, self.nr), w0.shape, owner="n × (3n+1) m weights")
-            if not np.all(np.isfinite(w0)):
-                raise ConfigError("W0 contains non-finite values")
-            self._W0 = self._to_internal(w0)
+        self._W0 = None if W0 is None else internal_weights(
+            checked_weights("W0", W0, n, self.nr, "W0"), m, n)
 
-        bounds = _premise_bounds(model)
+        bounds = premise_bounds(model)
         self._zlo, self._zhi = (None, None) if bounds is None else bounds
-        box = getattr(model, "box", None)
-        self._box = None if box is None else tuple(
-            zip(np.asarray(box.lower, dtype=float).tolist(),
-                np.asarray(box.upper, dtype=float).tolist(), strict=True))
+        self._box = model_box(model)
         self._outside = 0  # steps of this run whose x lay outside the model's box
-        self._L = _linear_map(n, res.lam, res.r, res.r0, res.a, res.eta, self.delta)
+        self._L = linear_map(n, res.lam, res.r, res.r0, res.a, res.eta, self.delta)
         self._xi_shape = (8 * n + 1,)
         self._one = np.ones(1)
-        self._bufs = tuple(self._step_buffers() for _ in range(3))  # steps take turns
+        self._bufs = tuple(step_buffers(n, self._L.shape[0]) for _ in range(3))  # steps take turns
         self._parity = 0
         self._U = np.empty(nk)  # learning scratch: η r S_e ⊗ φ
         self._U2 = self._U.reshape(n, K)
@@ -325,27 +193,6 @@ class DNFController(Controller):
         self._last: dict[str, Any] | None = None
         self._reset_adaptive_state()
         self._started = False
-
-    def _step_buffers(self) -> tuple[np.ndarray, ...]:
-        """Output arrays of one step and their views (three sets: a step reads the last one's).
-
-        (lin, Φ₃ᵀ, φ, φ as a row, η r S_e, r S_e, x̂(k+1), B, B as (2n, K), R, R[:, 2]).
-        """
-        n, K = self.n, self.K
-        lin = np.empty(self._L.shape[0])
-        o = 3 * K + 6 * n
-        phi = lin[2 * K : 3 * K]
-        B = np.empty(2 * n * K)
-        R = np.empty((2 * n, 3))
-        return (
-            lin, lin[: 3 * K].reshape(3, K).T, phi, phi.reshape(1, K), lin[o : o + n],
-            lin[o + n : o + 2 * n], lin[3 * K + 3 * n : 3 * K + 5 * n], B,
-            B.reshape(2 * n, K), R, R[:, 2],
-        )  # fmt: skip
-
-    def _to_internal(self, w: np.ndarray) -> np.ndarray:
-        per_rule = _per_rule_from_paper_layout(w, self.m, self.n)
-        return per_rule.transpose(1, 2, 0).reshape(self._nk, self.m)
 
     # ------------------------------------------------------------------ state handling
     def _reset_adaptive_state(self) -> None:
@@ -377,58 +224,28 @@ class DNFController(Controller):
         self._outside = 0
 
     def _check_state(self, name: str, x: Any) -> np.ndarray:
-        arr = np.asarray(x, dtype=float)
-        if arr.shape != (2 * self.n,):
-            raise WrongShapeError(name, (2 * self.n,), arr.shape, owner=f"controller '{self.name}'")
-        bad = np.flatnonzero(~np.isfinite(arr))
-        if bad.size:
-            raise NonFiniteStateError(
-                f"{name}[{int(bad[0])}] = {arr[bad[0]]} is not finite ({name} = {arr.tolist()}); "
-                "the controller was not reset — pass a finite state"
-            )
-        return arr
-
-    def _refuse(self, k: int, vectors: dict[str, Any]) -> NonFiniteStateError:
-        """The error of a step whose input (or L·ξ) is not finite; nothing has been changed."""
-        for name, v in vectors.items():
-            arr = np.asarray(v, dtype=float)
-            bad = np.flatnonzero(~np.isfinite(arr))
-            if bad.size:
-                return NonFiniteStateError(
-                    f"DNFController.step(k={k}): {name}[{int(bad[0])}] = {arr[bad[0]]} is not "
-                    f"finite ({name} = {arr.tolist()}); the step was refused and the "
-                    "controller's state (Ŵ, x̂, p, h) is unchanged — check the measurement"
-                )
-        return NonFiniteStateError(
-            f"DNFController.step(k={k}): x = {np.asarray(vectors['x']).tolist()} is finite but "
-            "so large that the law's products overflow (|L·ξ|² is not finite); the step was "
-            "refused and the controller's state is unchanged — check the measurement"
-        )
+        return checked_state(self.name, self.n, name, x)
 
     def _note_outside(self, k: int, x: np.ndarray) -> None:
         """Count a state outside the model's box; warn at the first one of a run."""
         self._outside += 1
         if self._outside > 1:
             return
-        n, box = self.n, self._box
         names = getattr(getattr(self.model, "robot", None), "joint_names", None)
-        i = next(i for i, (v, (lo, hi)) in enumerate(zip(x.tolist(), box, strict=True))
-                 if not lo <= v <= hi)
-        j = i % n
-        joint = f"joint '{names[j]}'" if names is not None else f"joint {j}"
-        what = "position" if i < n else "velocity"
-        lo, hi = box[i]
-        warnings.warn(
-            f"DNFController.step(k={k}): the state is outside the model's state box "
-            f"({joint} {what} {x[i]:.6g} ∉ [{lo:.6g}, {hi:.6g}]); the sector model holds only "
-            "inside it (θ is clipped there), so tracking may degrade. Counted in "
-            "diagnostics()['outside_box']; warned once per run",
-            RuntimeWarning, stacklevel=3,
-        )
+        warnings.warn(outside_box_message(k, x, self._box, names), RuntimeWarning,
+                      stacklevel=3)
 
     def notify_saturation(self, saturated: bool) -> None:
         """Record whether u(k) was clipped; with anti-windup the next update is skipped."""
         self._saturated = bool(saturated)
+
+    def set_weights(self, W: np.ndarray) -> None:
+        """Overwrite Ŵ (paper's layout, (n, (3n+1) m)); for tests and warm starts."""
+        w = checked_weights("W", W, self.n, self.nr, "W (Ŵ)")
+        self._W[...] = internal_weights(w, self.m, self.n)
+        if self._W0 is not None:
+            self._W -= self._W0
+        self._wscale = 1.0
 
     # ------------------------------------------------------------------ the law
     def step(
@@ -468,7 +285,7 @@ class DNFController(Controller):
         # one finiteness check before any state changes: ‖L ξ‖² is not finite iff some entry is
         # NaN/inf or so large (≳ 1e154) that the law's products of two entries overflow
         if not lin.dot(lin) < math.inf:
-            raise self._refuse(k, {"x": x, "xd_k": xd_k, "xd_k1": xd_k1})
+            raise refused_step(k, {"x": x, "xd_k": xd_k, "xd_k1": xd_k1})
         self._parity = parity
         if self._box is not None:
             for v, (lo, hi) in zip(xi[:two].tolist(), self._box, strict=True):
@@ -575,131 +392,3 @@ class DNFController(Controller):
             return self._wscale * math.sqrt(float(np.vdot(self._W, self._W)))
         W = self._W0 + self._wscale * self._W
         return math.sqrt(float(np.vdot(W, W)))
-
-    # ------------------------------------------------------------------ read-outs
-    def diagnostics(self) -> dict[str, Any]:
-        """Last step's terms (fixed keys, :data:`DIAGNOSTIC_KEYS`; shapes constant).
-
-        u_I, u_Ic, u_Ia, u_p, u_n, S, S0, Se, sector (A_l), dnf_error (q̂ − q_d): (n,);
-        x_hat (x̂(k), 2n); W_norm (‖Ŵ(k)‖_F, the weights u(k) used), p (weight bound),
-        h (VSC gain): float; sector_hit (any |s_e,l| > A_l), learning_frozen: bool;
-        premise_clipped (premises outside [z_min, z_max]): int; outside_box (steps of this run
-        whose x lay outside the model's state box; the first one is warned about): int.
-        """
-        n, K = self.n, self.K
-        last = self._last
-        if last is None:
-            zeros = np.zeros(n)
-            out = {key: zeros.copy() for key in DIAGNOSTIC_KEYS}
-            out.update(
-                W_norm=self._weight_norm(), p=self._p, h=self._h,
-                sector_hit=False, premise_clipped=0, x_hat=self._x_hat.copy(),
-                learning_frozen=False, outside_box=self._outside,
-            )  # fmt: skip
-            return out
-        R, lin, z, x_hat, u_n, p, h, hit, scale, frozen, W_norm, ws = last
-        neg = -R  # columns against φ̂, ψ, φ; rows prior part, weight part (times ws)
-        neg[n:] *= ws
-        u_Ic, u_Ia = neg[:n, 0], neg[n:, 0]
-        o = 3 * K
-        block = lin[o : o + 6 * n].copy()  # S_e, S_0, S, x̂(k+1), q̂ − q_d
-        if W_norm is None:
-            W_norm = self._weight_norm()
-        clipped = 0
-        if self._zlo is not None:
-            clipped = int(np.count_nonzero((z < self._zlo) | (z > self._zhi)))
-        return {
-            "u_I": u_Ic + u_Ia,
-            "u_Ic": u_Ic,
-            "u_Ia": u_Ia,
-            "u_p": neg[:n, 1] + neg[n:, 1],
-            "u_n": np.array(u_n, dtype=float),
-            "W_norm": W_norm,
-            "p": p,
-            "h": h,
-            "sector_hit": hit,
-            "premise_clipped": clipped,
-            "S": block[2 * n : 3 * n],
-            "S0": block[n : 2 * n],
-            "Se": block[:n],
-            "x_hat": np.array(x_hat),
-            "learning_frozen": frozen,
-            "sector": self._inv_r * scale,
-            "dnf_error": block[5 * n : 6 * n],
-            "outside_box": self._outside,
-        }
-
-    @property
-    def dnf_state(self) -> np.ndarray:
-        """x̂ = [q̂; q̂̇] for the next step (a copy)."""
-        return np.array(self._x_hat)
-
-    @property
-    def dnf_error(self) -> np.ndarray:
-        """q̂(k) − q_d(k) of the last step: the DNF state's own tracking error.
-
-        docs/src/theory.md §4.
-        """
-        return self.diagnostics()["dnf_error"]
-
-    @property
-    def weights(self) -> np.ndarray:
-        """Ŵ (n, (3n+1) m) in the paper's column order (eq. (22)), a copy."""
-        W = self._wscale * self._W
-        if self._W0 is not None:
-            W += self._W0
-        return weights_to_paper_layout(W.reshape(self.n, self.K, self.m).transpose(2, 0, 1))
-
-    def set_weights(self, W: np.ndarray) -> None:
-        """Overwrite Ŵ (paper's layout, (n, (3n+1) m)); for tests and warm starts."""
-        w = np.asarray(W, dtype=float)
-        if w.shape != (self.n, self.nr):
-            raise WrongShapeError("W", (self.n, self.nr), w.shape, owner="n × (3n+1) m weights")
-        if not np.all(np.isfinite(w)):
-            raise ConfigError("W (Ŵ) contains non-finite values")
-        self._W[...] = self._to_internal(w)
-        if self._W0 is not None:
-            self._W -= self._W0
-        self._wscale = 1.0
-
-    @property
-    def regressor(self) -> np.ndarray:
-        """Y(k) of the last step in the paper's order (eq. (22))."""
-        if self._phi_prev is None:
-            return np.zeros(self.nr)
-        n, phi = self.n, self._phi_prev
-        return regressor_vector(self._theta_prev, phi[:n], phi[n : 3 * n])
-
-    @property
-    def weight_bound(self) -> float:
-        """Current p (weight bound of eq. (24))."""
-        return self._p
-
-    @property
-    def vsc_gain(self) -> float:
-        """Current h (G = h I of eq. (23))."""
-        return self._h
-
-    def config(self) -> dict[str, Any]:
-        """All gains, choices and resolved per-joint values (JSON-serialisable)."""
-        res = self.resolved
-        w0 = None if self._W0 is None else float(math.sqrt(np.vdot(self._W0, self._W0)))
-        return {
-            "name": self.name,
-            "kind": "dnf",
-            "delta": self.delta,
-            "n": self.n,
-            "n_rules": self.m,
-            "n_premises": int(getattr(self.model, "n_premises", -1)),
-            "n_weights": self.n * self.nr,
-            "gains": self.gains.to_dict(),
-            "resolved": {
-                "lam": res.lam.tolist(),
-                "r0": res.r0.tolist(),
-                "r": res.r.tolist(),
-                "eta": res.eta.tolist(),
-                "a": res.a.tolist(),
-                "alpha_M": res.alpha_M,
-            },
-            "W0_norm": w0,
-        }

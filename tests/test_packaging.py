@@ -1,4 +1,5 @@
-"""Packaging: every sub-package is listed in pyproject.toml and the shipped URDFs install."""
+"""Packaging: every sub-package is listed in pyproject.toml, every data file of the package is
+package data, and the shipped URDFs install."""
 
 from __future__ import annotations
 
@@ -20,6 +21,28 @@ def test_every_subpackage_is_listed():
     found = {".".join(p.parent.relative_to(ROOT).parts) for p in (ROOT / "nfdi").rglob(
         "__init__.py")}
     assert found - listed == set()
+
+
+@pytest.mark.skipif(sys.version_info < (3, 11), reason="tomllib needs Python 3.11")
+def test_every_data_file_of_the_package_is_package_data():
+    """Each file of nfdi/ that is not Python (e.g. the tuned-gains table) matches a pattern of
+    its package's [tool.setuptools.package-data] (or it would not install)."""
+    import fnmatch
+
+    import tomllib
+
+    data = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"][
+        "package-data"]
+    files = [p for p in (ROOT / "nfdi").rglob("*") if p.is_file() and p.suffix != ".py"
+             and "__pycache__" not in p.parts]
+    assert files, "nfdi/ has no data file (the tuned-gains table is one)"
+    unlisted = []
+    for path in files:
+        package = ".".join(path.parent.relative_to(ROOT).parts)
+        patterns = data.get(package, [])
+        if not any(fnmatch.fnmatch(path.name, pattern) for pattern in patterns):
+            unlisted.append(path.relative_to(ROOT).as_posix())
+    assert unlisted == []
 
 
 def test_shipped_robot_is_package_data(tmp_path):

@@ -47,10 +47,12 @@ __all__ = [
     "TUNING_SEEDS",
     "choose",
     "meets_criterion",
-    "presets_source",
     "run_metrics",
+    "search_source",
+    "source_checkout",
     "tune",
     "tune_one",
+    "tuned_entries",
     "tuning_scenario",
 ]
 
@@ -220,8 +222,9 @@ def meets_criterion(rec: dict[str, Any]) -> bool:
     return max(max(r["rms"]) for r in best["runs"]) <= TRACK_BAND
 
 
-def presets_source(results: Iterable[dict[str, Any]]) -> str:
-    """The ``TUNED`` literal of :mod:`nfdi.study.presets` for these search results."""
+def tuned_entries(results: Iterable[dict[str, Any]]) -> dict[str, dict[str, dict[str, Any]]]:
+    """The tuned-table entries of these search records: {arm: {controller: {"scale", "score"
+    (4 significant digits), "meets", "delta"}}} (:mod:`nfdi.study.tuned_table`)."""
     table: dict[str, dict[str, Any]] = {}
     for rec in results:
         best = choose(rec["candidates"])
@@ -231,11 +234,40 @@ def presets_source(results: Iterable[dict[str, Any]]) -> str:
             "score": None if score is None else float(f"{score:.4g}"),
             "meets": meets_criterion(rec), "delta": rec["delta"],
         }
-    lines = ["TUNED: dict[str, dict[str, dict[str, Any]]] = {"]
-    for arm, entries in table.items():
-        lines.append(f"    {arm!r}: {{")
-        for ctrl, entry in entries.items():
-            lines.append(f"        {ctrl!r}: {entry!r},")
-        lines.append("    },")
-    lines.append("}")
-    return "\n".join(lines) + "\n"
+    return table
+
+
+def source_checkout() -> Path | None:
+    """The git checkout this nfdi runs from (its folder holds pyproject.toml and .git), or
+    None for an installed nfdi."""
+    root = Path(__file__).resolve().parents[2]
+    if (root / "pyproject.toml").is_file() and (root / ".git").exists():
+        return root
+    return None
+
+
+def code_commit() -> str | None:
+    """The commit of the code that runs (``<hash>-dirty`` with uncommitted changes to tracked
+    files), or None outside a git checkout."""
+    import subprocess
+
+    root = source_checkout()
+    if root is None:
+        return None
+    try:
+        head = subprocess.run(["git", "rev-parse", "--short=7", "HEAD"], cwd=root,
+                              capture_output=True, text=True, timeout=30, check=True).stdout
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
+                               cwd=root, capture_output=True, text=True, timeout=30,
+                               check=True).stdout
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return head.strip() + ("-dirty" if dirty.strip() else "")
+
+
+def search_source(command: str) -> dict[str, Any]:
+    """The provenance of a search run now by ``command``: commit, UTC date, nfdi's version."""
+    from nfdi import __version__
+
+    return {"command": command, "commit": code_commit(),
+            "date": _dt.datetime.now(_dt.timezone.utc).date().isoformat(), "nfdi": __version__}

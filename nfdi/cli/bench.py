@@ -4,6 +4,7 @@
     nfdi bench --workers 2 --out bench                 # the full default suite (resumable)
     nfdi bench --arms ur5 panda my_arm.urdf --controllers dnf ct-perturbed --seeds 3
     nfdi bench --retune --arms ur5 --out tuning        # re-run the gain tuning search
+    nfdi bench --retune --arms ur5 --out tuning --write-package-data   # ... and ship it
 
 Runs (record + Result) are written to OUT/runs/ as they finish, through the study layer's
 run_many; run the same command again to resume after an interrupt. Writes OUT/runs.csv,
@@ -49,8 +50,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--out", default="nfdi-bench", help="output folder (nfdi-bench)")
     p.add_argument("--retune", action="store_true",
                    help="re-run the gain tuning search instead of the suite; writes "
-                   "OUT/tuning.jsonl and OUT/presets_block.py (the TUNED table of "
-                   "nfdi/study/presets.py)")
+                   "OUT/tuning.jsonl (every candidate) and OUT/tuned_gains.json (the shipped "
+                   "tuned-gains table with the new searches in place of theirs)")
+    p.add_argument("--write-package-data", action="store_true",
+                   help="with --retune, from a source checkout: also write the table into "
+                   "the package (nfdi/study/tuned_gains.json), as the presets read it")
     p.add_argument("--no-resume", action="store_true", help="re-run runs already in OUT/runs")
     p.add_argument("--no-timing", action="store_true", help="skip the step-time pass")
     p.add_argument("--no-figures", action="store_true", help="report.html without plots")
@@ -130,19 +134,38 @@ def _header(records: list[dict[str, Any]], planned: int, wall: float,
 def _retune(args: argparse.Namespace, out: Path) -> int:
     from nfdi import bench
     from nfdi.bench import tuning
+    from nfdi.errors import ConfigError
+    from nfdi.study import tuned_table
 
+    package = tuning.source_checkout()
+    if args.write_package_data and package is None:
+        raise ConfigError("--write-package-data writes nfdi/study/tuned_gains.json of a source "
+                          "checkout; this nfdi is installed (not run from a git checkout): "
+                          "run it from a clone, or copy OUT/tuned_gains.json by hand")
     arms = args.arms or list(bench.ARMS)
     ctrls = [c for c in (args.controllers or tuning.TUNED_CONTROLLERS)
              if c in tuning.TUNED_CONTROLLERS]
     if out.joinpath("tuning.jsonl").exists():
         out.joinpath("tuning.jsonl").unlink()
     results = tuning.tune(arms, ctrls, executor=_executor(args), out=out)
-    (out / "presets_block.py").write_text(tuning.presets_source(results))
+    source = tuning.search_source(_retune_command(args, arms, ctrls))
+    text = tuned_table.dumps(tuned_table.merge(tuned_table.load(), tuning.tuned_entries(results),
+                                               source))
+    (out / tuned_table.PACKAGE_FILE).write_text(text, encoding="utf-8")
     for rec in results:
         score = "—" if rec["score"] is None else f"{rec['score']:.3g}"
         verdict = "meets" if rec["meets"] else "DOES NOT MEET"
         print(f"{rec['arm']:>10} {rec['controller']:>14}: s = {rec['scale']:<6g} "
               f"score {score} rad, {verdict} the criterion")
-    print(f"nfdi bench --retune: {out / 'presets_block.py'} (paste into "
-          "nfdi/study/presets.py)", file=sys.stderr)
+    written = [out / tuned_table.PACKAGE_FILE]
+    if args.write_package_data:
+        written.append(package / "nfdi" / "study" / tuned_table.PACKAGE_FILE)
+        written[-1].write_text(text, encoding="utf-8")
+    print(f"nfdi bench --retune: {len(results)} searches; the tuned table with them: "
+          f"{', '.join(map(str, written))}", file=sys.stderr)
     return 0
+
+
+def _retune_command(args: argparse.Namespace, arms: list[str], ctrls: list[str]) -> str:
+    """The command line of this search, as the table records it."""
+    return " ".join(["nfdi bench --retune", "--arms", *arms, "--controllers", *ctrls])

@@ -8,9 +8,10 @@ Every controller's gains come from :mod:`nfdi.study.gain_rule`; a preset only sa
 input the rule gets:
 
 - :data:`TUNED` — for each suite arm and controller the bandwidth scale s_c the tuning search
-  chose (:mod:`nfdi.bench.tuning`, re-run with ``nfdi bench --retune``), with its provenance
-  (δ, candidates, tuning reference and seeds, score, whether the controller met the tracking
-  criterion). The rule turns s_c into gains at any δ.
+  chose (:mod:`nfdi.bench.tuning`, re-run with ``nfdi bench --retune``), with its score, δ
+  and whether the controller met the tracking criterion: package data
+  (``nfdi/study/tuned_gains.json``, :mod:`nfdi.study.tuned_table`) that names the command,
+  commit and date of the search. The rule turns s_c into gains at any δ.
 - :data:`HAND_TUNED` — the shipped two-link arm's gains (docs/src/theory.md §8 and the baselines'
   docstrings) at δ₀ = 0.02 s. The rule returns them unchanged at δ₀ (so ``nfdi reproduce`` and
   ``nfdi compare`` keep their numbers) and rescales them at other δ. The rule's own inertia scaling
@@ -28,12 +29,14 @@ from __future__ import annotations
 from typing import Any
 
 from nfdi.errors import ConfigError
+from nfdi.study import tuned_table
 from nfdi.study.gain_rule import FAMILIES, ArmScales, derive_gains, family_of, rescale_gains
 
 __all__ = [
     "HAND_TUNED",
     "HAND_TUNED_DELTA",
     "TUNED",
+    "TUNED_TABLE",
     "arm_key",
     "gains_for",
     "is_paper_arm",
@@ -61,83 +64,12 @@ HAND_TUNED: dict[str, dict[str, dict[str, Any]]] = {
 }
 
 #: Tuned bandwidth scales: TUNED[arm][controller] = {"scale": s_c, "score": tuning score
-#: (rad), "meets": the tracking criterion, "delta": δ (s) of the search}. Written by the tuning
-#: search (nfdi.bench.tuning: candidates 2^(k/2), k = −4..3, seeds 100 and 101, 3 s runs on
-#: the tuning reference), run on 2026-12-15 with ``nfdi bench --retune``; re-run at 23:21 UTC
-#: on the study-layer harness: the same scales on every arm, so100 re-tuned with its gripper
-#: joint locked (5 joints). See the docstring.
-TUNED: dict[str, dict[str, dict[str, Any]]] = {
-    'ur5': {
-        'dnf': {'scale': 2.0, 'score': 0.00011, 'meets': True, 'delta': 0.005},
-        'dnn': {'scale': 1.414, 'score': 0.004936, 'meets': True, 'delta': 0.005},
-        'ct-exact': {'scale': 2.0, 'score': 8.207e-07, 'meets': True, 'delta': 0.005},
-        'ct-perturbed': {'scale': 1.414, 'score': 0.001532, 'meets': True, 'delta': 0.005},
-        'dct-exact': {'scale': 2.0, 'score': 5.989e-06, 'meets': True, 'delta': 0.005},
-        'dct-perturbed': {'scale': 0.5, 'score': 0.0004477, 'meets': False, 'delta': 0.005},
-        'pd-g': {'scale': 1.414, 'score': 0.0008358, 'meets': True, 'delta': 0.005},
-        'slotine-li': {'scale': 0.354, 'score': 0.0006205, 'meets': True, 'delta': 0.005},
-    },
-    'ur10': {
-        'dnf': {'scale': 2.0, 'score': 0.0001136, 'meets': True, 'delta': 0.005},
-        'dnn': {'scale': 2.0, 'score': 0.002345, 'meets': True, 'delta': 0.005},
-        'ct-exact': {'scale': 2.0, 'score': 2.114e-06, 'meets': True, 'delta': 0.005},
-        'ct-perturbed': {'scale': 1.414, 'score': 0.001401, 'meets': True, 'delta': 0.005},
-        'dct-exact': {'scale': 2.0, 'score': 6.194e-06, 'meets': True, 'delta': 0.005},
-        'dct-perturbed': {'scale': 0.5, 'score': 0.0007249, 'meets': False, 'delta': 0.005},
-        'pd-g': {'scale': 2.0, 'score': 0.0004234, 'meets': True, 'delta': 0.005},
-        'slotine-li': {'scale': 0.707, 'score': 0.0008834, 'meets': True, 'delta': 0.005},
-    },
-    'panda': {
-        'dnf': {'scale': 0.707, 'score': 0.0002488, 'meets': True, 'delta': 0.005},
-        'dnn': {'scale': 1.414, 'score': 0.01282, 'meets': True, 'delta': 0.005},
-        'ct-exact': {'scale': 0.707, 'score': 5.407e-05, 'meets': True, 'delta': 0.005},
-        'ct-perturbed': {'scale': 0.707, 'score': 0.004301, 'meets': True, 'delta': 0.005},
-        'dct-exact': {'scale': 0.25, 'score': 2.233e-05, 'meets': True, 'delta': 0.005},
-        'dct-perturbed': {'scale': 0.25, 'score': 0.001881, 'meets': True, 'delta': 0.005},
-        'pd-g': {'scale': 1.414, 'score': 0.006178, 'meets': True, 'delta': 0.005},
-        'slotine-li': {'scale': 1.0, 'score': 0.002353, 'meets': True, 'delta': 0.005},
-    },
-    'kinova': {
-        'dnf': {'scale': 0.25, 'score': 0.0002235, 'meets': True, 'delta': 0.005},
-        'dnn': {'scale': 0.707, 'score': 0.04158, 'meets': False, 'delta': 0.005},
-        'ct-exact': {'scale': 0.707, 'score': 0.0001551, 'meets': True, 'delta': 0.005},
-        'ct-perturbed': {'scale': 0.707, 'score': 0.006018, 'meets': True, 'delta': 0.005},
-        'dct-exact': {'scale': 0.25, 'score': 5.877e-05, 'meets': True, 'delta': 0.005},
-        'dct-perturbed': {'scale': 0.25, 'score': 0.00267, 'meets': True, 'delta': 0.005},
-        'pd-g': {'scale': 1.0, 'score': 0.01057, 'meets': True, 'delta': 0.005},
-        'slotine-li': {'scale': 0.707, 'score': 0.01158, 'meets': True, 'delta': 0.005},
-    },
-    'xarm7': {
-        'dnf': {'scale': 1.0, 'score': 0.0006353, 'meets': True, 'delta': 0.005},
-        'dnn': {'scale': 1.414, 'score': 0.01691, 'meets': True, 'delta': 0.005},
-        'ct-exact': {'scale': 2.0, 'score': 1.186e-05, 'meets': True, 'delta': 0.005},
-        'ct-perturbed': {'scale': 2.0, 'score': 0.001271, 'meets': True, 'delta': 0.005},
-        'dct-exact': {'scale': 0.707, 'score': 1.483e-05, 'meets': True, 'delta': 0.005},
-        'dct-perturbed': {'scale': 0.707, 'score': 0.00158, 'meets': True, 'delta': 0.005},
-        'pd-g': {'scale': 1.414, 'score': 0.007514, 'meets': True, 'delta': 0.005},
-        'slotine-li': {'scale': 1.0, 'score': 0.007859, 'meets': True, 'delta': 0.005},
-    },
-    'z1': {
-        'dnf': {'scale': 0.707, 'score': 0.0008604, 'meets': True, 'delta': 0.005},
-        'dnn': {'scale': 1.0, 'score': 0.02809, 'meets': False, 'delta': 0.005},
-        'ct-exact': {'scale': 0.707, 'score': 3.888e-05, 'meets': True, 'delta': 0.005},
-        'ct-perturbed': {'scale': 0.5, 'score': 0.02328, 'meets': False, 'delta': 0.005},
-        'dct-exact': {'scale': 0.354, 'score': 1.209e-05, 'meets': True, 'delta': 0.005},
-        'dct-perturbed': {'scale': 0.25, 'score': 0.005051, 'meets': True, 'delta': 0.005},
-        'pd-g': {'scale': 1.0, 'score': 0.003437, 'meets': True, 'delta': 0.005},
-        'slotine-li': {'scale': 1.0, 'score': 0.002877, 'meets': True, 'delta': 0.005},
-    },
-    'so100': {
-        'dnf': {'scale': 1.0, 'score': 0.0002733, 'meets': True, 'delta': 0.005},
-        'dnn': {'scale': 1.414, 'score': 0.03182, 'meets': False, 'delta': 0.005},
-        'ct-exact': {'scale': 2.0, 'score': 6.118e-06, 'meets': True, 'delta': 0.005},
-        'ct-perturbed': {'scale': 1.414, 'score': 0.003974, 'meets': True, 'delta': 0.005},
-        'dct-exact': {'scale': 1.0, 'score': 7.687e-06, 'meets': True, 'delta': 0.005},
-        'dct-perturbed': {'scale': 0.707, 'score': 0.002469, 'meets': True, 'delta': 0.005},
-        'pd-g': {'scale': 1.414, 'score': 0.001588, 'meets': True, 'delta': 0.005},
-        'slotine-li': {'scale': 1.0, 'score': 0.002536, 'meets': True, 'delta': 0.005},
-    },
-}
+#: (rad), "meets": the tracking criterion, "delta": δ (s) of the search}: the package data
+#: nfdi/study/tuned_gains.json (:mod:`nfdi.study.tuned_table`), written by the tuning search
+#: (nfdi.bench.tuning, ``nfdi bench --retune``), with the command, commit and date of each
+#: search in its ``sources`` (:data:`TUNED_TABLE`).
+TUNED_TABLE: dict[str, Any] = tuned_table.load()
+TUNED: dict[str, dict[str, dict[str, Any]]] = tuned_table.tuned_entries(TUNED_TABLE)
 
 
 def arm_key(robot: Any) -> str:

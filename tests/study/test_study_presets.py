@@ -1,0 +1,87 @@
+"""The tuned-gains table as package data (nfdi.study.tuned_table) and the presets read from it."""
+
+import json
+from importlib.resources import files
+
+import pytest
+
+from nfdi.errors import ConfigError
+from nfdi.study import tuned_table
+from nfdi.study.presets import TUNED, TUNED_TABLE, presets_digest
+from nfdi.study.setup import ArmSetup
+
+#: presets_digest of main at 1fc8a32, when the table was the Python literal TUNED of
+#: presets.py (the gains are rounded to 4 significant digits before they are hashed).
+MAIN_DIGESTS = {
+    ("two_link", "dnf"): "7e2be6b9c585e5e2",
+    ("two_link", "pd-g"): "278794ab347fb5fb",
+    ("two_link", "slotine-li"): "16decb88caa372aa",
+    ("two_link", "dnn"): "2d2cde5d87d37f57",
+    ("ur5", "dnf"): "58eb11bfd1274b9b",
+    ("ur5", "ct-exact"): "06313ad3414f5f39",
+    ("ur5", "ct-perturbed"): "64355deb85ed8c6f",
+    ("panda", "slotine-li"): "c573c5dff014c2c3",
+    ("so100", "dnf"): "db0fcee0933628ca",
+}
+
+
+@pytest.fixture(scope="module")
+def arms():
+    return {"two_link": ArmSetup.paper(), "ur5": ArmSetup("ur5"), "panda": ArmSetup("panda"),
+            "so100": ArmSetup("so100")}
+
+
+@pytest.mark.parametrize(("arm", "controller"), sorted(MAIN_DIGESTS))
+def test_presets_digest_is_the_one_of_the_python_literal(arms, arm, controller):
+    """The table moved to JSON with unchanged values: the gain presets hash as before, so saved
+    runs stay reusable."""
+    assert presets_digest(arms[arm], controller) == MAIN_DIGESTS[(arm, controller)]
+
+
+def test_shipped_table_names_its_provenance():
+    """Every entry has a positive scale and cites a source with its command, commit and date."""
+    assert TUNED_TABLE["format"] == tuned_table.FORMAT
+    assert set(TUNED) == {"ur5", "ur10", "panda", "kinova", "xarm7", "z1", "so100"}
+    for ctrls in TUNED_TABLE["tuned"].values():
+        for entry in ctrls.values():
+            source = TUNED_TABLE["sources"][entry["source"]]
+            assert entry["scale"] > 0
+            assert source["command"].startswith("nfdi bench --retune")
+            assert source["commit"] and len(source["date"]) == 10
+
+
+def test_shipped_file_is_in_the_written_form():
+    """The package file is what ``dumps`` writes (one entry per line): a re-tune's diff shows
+    only the entries it changed."""
+    text = files("nfdi.study").joinpath(tuned_table.PACKAGE_FILE).read_text(encoding="utf-8")
+    assert tuned_table.dumps(json.loads(text)) == text
+    assert len(text.splitlines()) > sum(len(c) for c in TUNED.values())
+
+
+def test_merge_replaces_the_retuned_entries_only():
+    """A re-tune of one (arm, controller) replaces that entry and cites the new search; the
+    others keep theirs; a source no entry cites any more is dropped."""
+    new = {"ur5": {"dnf": {"scale": 0.5, "score": 1e-3, "meets": True, "delta": 0.005}},
+           "my_arm": {"pd-g": {"scale": 1.0, "score": None, "meets": False, "delta": 0.005}}}
+    source = {"command": "nfdi bench --retune --arms ur5 my_arm", "commit": None,
+              "date": "2027-01-01", "nfdi": "0.1.0"}
+    merged = tuned_table.merge(TUNED_TABLE, new, source)
+    entries = tuned_table.tuned_entries(merged)
+    assert entries["ur5"]["dnf"]["scale"] == 0.5 and entries["my_arm"]["pd-g"]["score"] is None
+    assert entries["ur5"]["dnn"] == TUNED["ur5"]["dnn"]
+    assert merged["sources"][merged["tuned"]["ur5"]["dnf"]["source"]] == source
+    assert merged["sources"][merged["tuned"]["ur5"]["dnn"]["source"]] == TUNED_TABLE["sources"][0]
+    everything = {a: dict(c) for a, c in TUNED.items()}
+    assert tuned_table.merge(merged, everything, source)["sources"] == [source]
+    assert list(merged["tuned"])[-1] == "my_arm"  # new arms follow the old ones
+
+
+def test_a_table_of_another_format_is_refused(tmp_path):
+    """A file that is not a table, or of another version, is a ConfigError naming it."""
+    path = tmp_path / "t.json"
+    path.write_text(json.dumps({**TUNED_TABLE, "version": 99}))
+    with pytest.raises(ConfigError, match="t.json: tuned-gains table version 99"):
+        tuned_table.load(path)
+    path.write_text("{}")
+    with pytest.raises(ConfigError, match="not a tuned-gains table"):
+        tuned_table.load(path)

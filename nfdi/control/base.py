@@ -9,6 +9,7 @@ reference, and its own (nominal, perturbed) model — never the plant.
 
 from __future__ import annotations
 
+import sys
 from abc import ABC, abstractmethod
 from typing import Any
 
@@ -41,11 +42,20 @@ class Controller(ABC):
           in the last step was clipped by the actuator limits (for anti-windup); optional.
         - ``config()`` returns a JSON-serialisable dict of the controller's settings (gains,
           seeds) for the Result's metadata.
+        - ``law_version``: the integer ``LAW_VERSION`` of the module that defines the
+          controller's class (None when it defines none). Bump it when a change of the code
+          can change a run: saved runs of another version are re-run on resume
+          (docs/src/controller.md).
     """
 
     n: int
     delta: float
     name: str = "controller"
+
+    @property
+    def law_version(self) -> int | None:
+        """``LAW_VERSION`` of the module defining this controller's class (None if unset)."""
+        return getattr(sys.modules.get(type(self).__module__), "LAW_VERSION", None)
 
     @abstractmethod
     def reset(self, x0: np.ndarray, xd0: np.ndarray) -> None:

@@ -72,7 +72,13 @@ from nfdi.control.gains import DNFGains
 from nfdi.errors import ConfigError, ShapeError
 from nfdi.fuzzy.rules import RuleBase
 
-__all__ = ["DIAGNOSTIC_KEYS", "DNFController", "regressor_vector", "weights_to_paper_layout"]
+__all__ = ["DIAGNOSTIC_KEYS", "LAW_VERSION", "DNFController", "regressor_vector",
+           "weights_to_paper_layout"]
+
+#: Version of this law: bump it when a change can alter a run (the equations, a default, the
+#: numerics, what it records); saved runs of another version are re-run on resume.
+#: tests/test_law_versions.py fails when this module's sources change and it does not.
+LAW_VERSION = 1
 
 _NEXT_SET = (1, 2, 0)  # the step buffer set after set i
 _add_reduce = np.add.reduce

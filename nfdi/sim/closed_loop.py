@@ -52,7 +52,19 @@ from nfdi.sim.scenario import GRID_TOL, Scenario
 from nfdi.sim.schedule import plant_schedule
 from nfdi.sim.sparse_recording import SparseRecording
 
-__all__ = ["DIVERGENCE_FACTOR", "SimulationInterrupted", "simulate", "speed_bounds"]
+__all__ = [
+    "DIVERGENCE_FACTOR",
+    "LAW_VERSION",
+    "SimulationInterrupted",
+    "law_versions",
+    "simulate",
+    "speed_bounds",
+]
+
+#: Version of the simulator (this loop, its record, the plants, scenarios and references of
+#: nfdi.sim): bump it when a change can alter a run; saved runs of another version are re-run
+#: on resume. tests/test_law_versions.py fails when those sources change and it does not.
+LAW_VERSION = 1
 
 #: Former private names, kept for scripts that imported them from this module.
 _schedule, _progress_bar = plant_schedule, progress_bar
@@ -64,6 +76,15 @@ class SimulationInterrupted(KeyboardInterrupt):
     def __init__(self, message: str, partial_result: Result | None = None):
         super().__init__(message)
         self.partial_result = partial_result
+
+
+def law_versions(controller: Controller) -> dict[str, int | None]:
+    """The code versions a run records: the controller's law and the simulator's.
+
+    ``{"controller": controller.law_version, "simulator": LAW_VERSION}`` (``None`` for a
+    controller whose module defines no ``LAW_VERSION``).
+    """
+    return {"controller": getattr(controller, "law_version", None), "simulator": LAW_VERSION}
 
 
 def simulate(
@@ -180,6 +201,7 @@ class _Run(Recording):
         self.monitor: Any = None  # diagnostics="full": extra per-step diagnostics
         self._allocate()
         self.schedule = plant_schedule(robot, scenario)
+        self.law_versions = law_versions(controller)
         self.done = 0  # periods finished: states 0..done are valid
         self.wall_start = time.perf_counter()
         self.started = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")

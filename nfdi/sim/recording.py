@@ -6,7 +6,8 @@ saturation flags, the step times and the controller's diagnostics (checked again
 keys and shapes at every step) — and turns it into a :class:`~nfdi.sim.result.Result` with
 its metadata. The loop owns the run's state (``n``, ``K``, ``robot``, ``plant``,
 ``controller``, ``scenario``, ``schedule``, ``monitor``, ``saturated``, ``step_time``,
-``diagnostics``, ``started``, ``wall_start``); a Recording reads it and calls back nothing.
+``diagnostics``, ``law_versions``, ``started``, ``wall_start``); a Recording reads it and
+calls back nothing.
 :mod:`nfdi.sim.sparse_recording` records every r-th step instead.
 """
 
@@ -50,6 +51,7 @@ class Recording:
     saturated: np.ndarray
     step_time: np.ndarray
     diagnostics: dict[str, np.ndarray]
+    law_versions: dict[str, int | None]
     started: str
     wall_start: float
 
@@ -183,6 +185,7 @@ class Recording:
                 "python": platform.python_version(),
                 **_engine_version(self.plant),
             },
+            "law_versions": dict(self.law_versions),
             "started": self.started,
             "wall_time": time.perf_counter() - self.wall_start,
         }

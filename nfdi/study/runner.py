@@ -10,8 +10,11 @@
 
 A :class:`RunSpec` is a small JSON description of one run (robot by name or URDF path,
 ArmSetup options, controller name + overrides, scenario fields, seed, plant). Its
-:attr:`~RunSpec.digest` also covers the robot's fingerprint, the plant, the nfdi version and
-the gain presets, so a run made with other settings is never silently reused.
+:attr:`~RunSpec.digest` also covers the robot's fingerprint, the plant, the nfdi version, the
+gain presets and the versions of the code that makes the run — the controller's law and the
+simulator (their ``LAW_VERSION``, :func:`expected_law_versions`) —, so a run made with other
+settings or by another version of a law is never silently reused: a resumed study re-runs
+it, and says how many it re-runs because their versions differ.
 
 Workers rebuild the arm from the spec (one :class:`~nfdi.study.setup.ArmSetup`, hence one
 sector model and one ``pin.Data``, per worker *thread*), simulate, and *return* the record and
@@ -26,6 +29,7 @@ others. Pool workers exit when the process that started them dies.
 
 from __future__ import annotations
 
+import collections
 import concurrent.futures as cf
 import datetime as _dt
 import hashlib
@@ -42,7 +46,8 @@ from typing import Any
 
 from nfdi.errors import ConfigError, DivergenceError
 
-__all__ = ["TIMING_FIELDS", "RunSpec", "build_run", "default_executor", "run_many", "run_spec"]
+__all__ = ["TIMING_FIELDS", "RunSpec", "build_run", "default_executor", "expected_law_versions",
+           "run_many", "run_spec"]
 
 #: Record fields that depend on the machine's speed (everything else is reproducible).
 TIMING_FIELDS = ("wall_time", "started", "step_time")
@@ -102,8 +107,9 @@ class RunSpec:
 
     @property
     def digest(self) -> str:
-        """SHA-256 of the spec, the robot's fingerprint, the plant, nfdi's version and the
-        controller's gain presets (what a saved run must match to be reused)."""
+        """SHA-256 of the spec, the robot's fingerprint, the plant, nfdi's version, the
+        controller's gain presets and the law versions of its controller and of the simulator
+        (what a saved run must match to be reused)."""
         return _sha(_hashed_fields(self))
 
     def __hash__(self) -> int:
@@ -132,7 +138,17 @@ def _hashed_fields(spec: RunSpec) -> dict[str, Any]:
                for k, v in preset_keywords(spec.controller, arm).items()}
     return {"spec": doc, "robot_fingerprint": arm.robot.fingerprint,
             "nfdi_version": __version__,
-            "presets": jsonable(presets, "gain presets", nan_to_none=True)}
+            "presets": jsonable(presets, "gain presets", nan_to_none=True),
+            "law_versions": expected_law_versions(spec.controller)}
+
+
+def expected_law_versions(controller: str) -> dict[str, int | None]:
+    """``{"controller": LAW_VERSION of the registered controller's law (None: unversioned),
+    "simulator": LAW_VERSION of nfdi.sim}`` — what a run of ``controller`` made now records."""
+    from nfdi.sim.closed_loop import LAW_VERSION
+    from nfdi.study.registry import law_version
+
+    return {"controller": law_version(controller), "simulator": LAW_VERSION}
 
 
 # ---------------------------------------------------------------------- arms, per thread
@@ -214,6 +230,7 @@ def run_spec(spec_doc: Mapping[str, Any], key: str, digest: str) -> dict[str, An
     record: dict[str, Any] = {**dict(spec.labels), "key": key, "controller": spec.controller,
                               "seed": spec.seed, "digest": digest, "spec": spec.to_dict(),
                               "nfdi_version": __version__,
+                              "law_versions": expected_law_versions(spec.controller),
                               "started": _dt.datetime.now(_dt.timezone.utc).isoformat()}
     t0 = time.perf_counter()
     result = None
@@ -407,19 +424,48 @@ def run_many(
 
 def _resumed(specs: list[RunSpec], keys: list[str], digests: list[str],
              study: _Study) -> dict[str, dict[str, Any]]:
-    """The records of the runs already finished in ``study.out`` (summarized if asked)."""
+    """The records of the runs already finished in ``study.out`` (summarized if asked); says
+    how many saved runs are re-run because the code versions that made them differ."""
     records: dict[str, dict[str, Any]] = {}
     if study.out is None or not study.resume:
         return records
-    for key, digest in zip(keys, digests, strict=True):
+    stale: list[str] = []
+    for spec, key, digest in zip(specs, keys, digests, strict=True):
         done = _finished(study.out, key, digest)
         if done is None:
+            stale += _version_change(study.out, key, spec.controller)
             continue
         if study.summarized(done):
             _write(study.out, key, done, record_only=True)
         records[key] = done["record"]
         study.emit(done["record"])
+    if stale:
+        counts = collections.Counter(stale)
+        print(f"{study.desc}: re-running {len(stale)} saved runs made by other code versions: "
+              + ", ".join(f"{what} ({n})" for what, n in counts.items()), file=sys.stderr)
     return records
+
+
+def _version_change(out: Path, key: str, controller: str) -> list[str]:
+    """``["<what changed>"]`` when the finished run saved under ``key`` was made by other law
+    or simulator versions than the current ones, else ``[]``."""
+    try:
+        record = json.loads(_paths(out, key)[0].read_text())
+    except (OSError, ValueError):
+        return []
+    if not isinstance(record, dict) or record.get("status") not in ("completed", "diverged"):
+        return []
+    saved, now = record.get("law_versions"), expected_law_versions(controller)
+    if saved == now:
+        return []
+    if not isinstance(saved, dict):
+        return ["saved without law versions (an older nfdi)"]
+    parts = []
+    if saved.get("controller") != now["controller"]:
+        parts.append(f"{controller} {saved.get('controller')} → {now['controller']}")
+    if saved.get("simulator") != now["simulator"]:
+        parts.append(f"simulator {saved.get('simulator')} → {now['simulator']}")
+    return [", ".join(parts)]
 
 
 def _run(specs: list[RunSpec], keys: list[str], study: _Study, executor: cf.Executor | None,

@@ -34,7 +34,17 @@ from nfdi.control.base import Controller
 from nfdi.control.baselines._params import per_joint, robot_argument, two_link_default
 from nfdi.errors import ConfigError, ModelMismatchError
 
-__all__ = ["CT_DIAGNOSTIC_KEYS", "ComputedTorqueController", "DiscreteComputedTorqueController"]
+__all__ = [
+    "CT_DIAGNOSTIC_KEYS",
+    "LAW_VERSION",
+    "ComputedTorqueController",
+    "DiscreteComputedTorqueController",
+]
+
+#: Version of this law: bump it when a change can alter a run (the equations, a default, the
+#: numerics, what it records); saved runs of another version are re-run on resume.
+#: tests/test_law_versions.py fails when this module's sources change and it does not.
+LAW_VERSION = 1
 
 CT_DIAGNOSTIC_KEYS = ("a_cmd", "error")
 

@@ -37,7 +37,12 @@ from nfdi.control.baselines._params import per_joint
 from nfdi.control.baselines._rbf import RBFLayer
 from nfdi.errors import ConfigError, ShapeError
 
-__all__ = ["DNN_DIAGNOSTIC_KEYS", "DNNController"]
+__all__ = ["DNN_DIAGNOSTIC_KEYS", "LAW_VERSION", "DNNController"]
+
+#: Version of this law: bump it when a change can alter a run (the equations, a default, the
+#: numerics, what it records); saved runs of another version are re-run on resume.
+#: tests/test_law_versions.py fails when this module's sources change and it does not.
+LAW_VERSION = 1
 
 DNN_DIAGNOSTIC_KEYS = ("r_f", "u_nn", "u_fb", "u_robust", "D_hat_norm", "C_hat_norm",
                        "G_hat_norm")

@@ -16,7 +16,12 @@ from nfdi._checks import positive_period
 from nfdi.control.base import Controller
 from nfdi.control.baselines._params import per_joint, robot_argument, two_link_default
 
-__all__ = ["PD_DIAGNOSTIC_KEYS", "PDGravityController"]
+__all__ = ["LAW_VERSION", "PD_DIAGNOSTIC_KEYS", "PDGravityController"]
+
+#: Version of this law: bump it when a change can alter a run (the equations, a default, the
+#: numerics, what it records); saved runs of another version are re-run on resume.
+#: tests/test_law_versions.py fails when this module's sources change and it does not.
+LAW_VERSION = 1
 
 PD_DIAGNOSTIC_KEYS = ("gravity", "error")
 

@@ -12,7 +12,8 @@ import sys
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
-SCRIPTS = ("extract", "control_step", "simulate", "batch", "ablation", "tracking", "sweep")
+SCRIPTS = ("extract", "control_step", "step_check", "simulate", "batch", "ablation", "tracking",
+           "sweep")
 
 
 def main() -> int:

@@ -5,10 +5,16 @@ See docs/src/architecture.md, nfdi.control.
 A controller is sampled every δ seconds by the simulator, which holds its torque constant over
 the period (zero-order hold). It sees what a real controller sees: the measured state, the
 reference, and its own (nominal, perturbed) model — never the plant.
+
+A subclass writes its control law either as :meth:`Controller.law` — the base class's
+:meth:`~Controller.step` checks the inputs first (:meth:`~Controller.check_step_inputs`), as
+every baseline does — or as ``step`` itself, checking what it needs (the DNF controller, whose
+checks are fused into its fast step, and any controller written before ``law`` existed).
 """
 
 from __future__ import annotations
 
+import math
 import sys
 from abc import ABC, abstractmethod
 from typing import Any
@@ -61,7 +67,13 @@ class Controller(ABC):
     def reset(self, x0: np.ndarray, xd0: np.ndarray) -> None:
         """Start a new run from the measured state x0 and the reference x_d(0)."""
 
-    @abstractmethod
+    def __new__(cls, *args: Any, **kwargs: Any) -> Controller:
+        if cls.step is Controller.step and cls.law is Controller.law:
+            raise TypeError(f"Can't instantiate controller class {cls.__name__}: it defines "
+                            "neither law(k, x, xd_k, xd_k1, qdd_k) (called by the checked "
+                            "Controller.step) nor step(k, x, xd_k, xd_k1, qdd_k=None)")
+        return super().__new__(cls)
+
     def step(
         self,
         k: int,
@@ -70,7 +82,20 @@ class Controller(ABC):
         xd_k1: np.ndarray,
         qdd_k: np.ndarray | None = None,
     ) -> np.ndarray:
-        """Return the torque u(k) for the measured state x(k)."""
+        """Return the torque u(k) for the measured state x(k): :meth:`check_step_inputs`, then
+        :meth:`law` (a subclass overrides either ``law`` or this whole method).
+
+        Raises:
+            ShapeError: x, x_d(k) or x_d(k+1) is not a finite (2n,) vector.
+        """
+        self.check_step_inputs(x, xd_k, xd_k1)
+        return self.law(k, x, xd_k, xd_k1, qdd_k)
+
+    def law(self, k: int, x: np.ndarray, xd_k: np.ndarray, xd_k1: np.ndarray,
+            qdd_k: np.ndarray | None) -> np.ndarray:
+        """The control law u(k) = κ(k, x(k), x_d(k), x_d(k+1), q̈_d(k)), for inputs
+        :meth:`step` has checked (finite (2n,) vectors; ``qdd_k`` may be None)."""
+        raise NotImplementedError(f"{type(self).__name__} defines neither law nor step")
 
     def diagnostics(self) -> dict[str, Any]:
         """Per-step diagnostics of the last ``step`` (same keys and shapes every step)."""
@@ -84,7 +109,22 @@ class Controller(ABC):
         return {"name": self.name, "delta": self.delta}
 
     def check_step_inputs(self, x: np.ndarray, xd_k: np.ndarray, xd_k1: np.ndarray) -> None:
-        """Raise ShapeError unless x, x_d(k), x_d(k+1) are finite (2n,) vectors."""
+        """Raise ShapeError unless x, x_d(k), x_d(k+1) are finite (2n,) vectors.
+
+        The usual case — three (2n,) arrays whose squared norms add up to a finite number,
+        hence all finite — costs three dot products; anything else (lists, a NaN, a wrong
+        shape, entries so large that the squares overflow) takes the entry-by-entry check.
+        """
+        shape = (2 * self.n,)
+        try:
+            if (x.shape == shape and xd_k.shape == shape and xd_k1.shape == shape
+                    and math.isfinite(x.dot(x) + xd_k.dot(xd_k) + xd_k1.dot(xd_k1))):
+                return
+        except (AttributeError, TypeError, ValueError):  # not arrays, or not numbers
+            pass
+        self._check_step_inputs_entrywise(x, xd_k, xd_k1)
+
+    def _check_step_inputs_entrywise(self, x: Any, xd_k: Any, xd_k1: Any) -> None:
         two = 2 * self.n
         for name, arr in (("x", x), ("xd_k", xd_k), ("xd_k1", xd_k1)):
             if np.shape(arr) != (two,):

@@ -96,7 +96,7 @@ class _Entry:
     presets: bool = False
     base: str | None = None
     overrides: dict[str, Any] = field(default_factory=dict)
-    law: str | None = None
+    law_module: str | None = None
 
 
 _REGISTRY: dict[str, _Entry] = {}
@@ -108,7 +108,7 @@ def _first_line(doc: str | None) -> str:
 
 def register_controller(
     name: str, *, summary: str | None = None, seeded: bool = False, presets: bool = False,
-    law: str | None = None,
+    law_module: str | None = None,
 ) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
     """Decorator: register ``factory(ctx: BuildContext, **overrides) -> Controller``.
 
@@ -119,14 +119,14 @@ def register_controller(
         presets: the factory takes the arm's gain presets
             (:func:`nfdi.study.presets.gains_for` knows ``name``); a user's controller
             gets only its own defaults and the caller's overrides.
-        law: the module whose integer ``LAW_VERSION`` versions the controller's law (the
-            module defining its class, e.g. ``"my_package.my_controller"``): a saved run of
-            another version is re-run on resume (:func:`law_version`); None: unversioned.
+        law_module: the module whose integer ``LAW_VERSION`` versions the controller's law
+            (the module defining its class, e.g. ``"my_package.my_controller"``): a saved run
+            of another version is re-run on resume (:func:`law_version`); None: unversioned.
     """
 
     def decorate(factory: Callable[..., Any]) -> Callable[..., Any]:
         _REGISTRY[name] = _Entry(name, factory, summary or _first_line(factory.__doc__),
-                                 bool(seeded), bool(presets), law=law)
+                                 bool(seeded), bool(presets), law_module=law_module)
         return factory
 
     return decorate
@@ -138,7 +138,8 @@ def register_alias(name: str, base: str, summary: str, *, seeded: bool | None = 
     entry = _entry(base)
     _REGISTRY[name] = _Entry(name, entry.factory, summary,
                              entry.seeded if seeded is None else bool(seeded), entry.presets,
-                             entry.base or base, {**entry.overrides, **overrides}, entry.law)
+                             entry.base or base, {**entry.overrides, **overrides},
+                             entry.law_module)
 
 
 def _entry(name: str) -> _Entry:
@@ -165,9 +166,9 @@ def is_seeded(name: str) -> bool:
 
 
 def law_version(name: str) -> int | None:
-    """The ``LAW_VERSION`` of the law behind ``name`` (its registered ``law`` module; None for
+    """The ``LAW_VERSION`` of the law behind ``name`` (its registered ``law_module``; None for
     a controller registered without one)."""
-    law = _entry(name).law
+    law = _entry(name).law_module
     if law is None:
         return None
     return getattr(importlib.import_module(law), "LAW_VERSION", None)
@@ -234,7 +235,7 @@ def _options(entry: _Entry) -> str:
 
 
 # ---------------------------------------------------------------------- nfdi's controllers
-@register_controller("dnf", seeded=True, presets=True, law="nfdi.control.dnf")
+@register_controller("dnf", seeded=True, presets=True, law_module="nfdi.control.dnf")
 def _dnf(ctx: BuildContext, gains: Any = None, priors: str | None = None,
          fraction: float | None = None, model: str | None = None,
          allow_uncertified: bool = False) -> Any:
@@ -247,7 +248,7 @@ def _dnf(ctx: BuildContext, gains: Any = None, priors: str | None = None,
                          allow_uncertified=bool(allow_uncertified))
 
 
-@register_controller("dnn", presets=True, law="nfdi.control.baselines.dnn")
+@register_controller("dnn", presets=True, law_module="nfdi.control.baselines.dnn")
 def _dnn(ctx: BuildContext, **gains: Any) -> Any:
     """Ge–Lee–Harris RBF adaptive control (no model), centres over the state box."""
     from nfdi.control.baselines import DNNController
@@ -260,7 +261,8 @@ def _dnn(ctx: BuildContext, **gains: Any) -> Any:
                                  box.upper[n:], name=ctx.name, **gains)
 
 
-@register_controller("ct", seeded=True, presets=True, law="nfdi.control.baselines.computed_torque")
+@register_controller("ct", seeded=True, presets=True,
+                     law_module="nfdi.control.baselines.computed_torque")
 def _ct(ctx: BuildContext, model: str = "perturbed", **gains: Any) -> Any:
     """Computed torque (continuous design) on the robot it knows (model=)."""
     from nfdi.control.baselines import ComputedTorqueController
@@ -269,7 +271,8 @@ def _ct(ctx: BuildContext, model: str = "perturbed", **gains: Any) -> Any:
     return ComputedTorqueController(robot, ctx.delta, name=ctx.name, model_label=label, **gains)
 
 
-@register_controller("dct", seeded=True, presets=True, law="nfdi.control.baselines.computed_torque")
+@register_controller("dct", seeded=True, presets=True,
+                     law_module="nfdi.control.baselines.computed_torque")
 def _dct(ctx: BuildContext, model: str = "perturbed", **gains: Any) -> Any:
     """Discrete computed torque, S(k+1) = r S(k), on the robot it knows (model=)."""
     from nfdi.control.baselines import DiscreteComputedTorqueController
@@ -279,7 +282,7 @@ def _dct(ctx: BuildContext, model: str = "perturbed", **gains: Any) -> Any:
                                             **gains)
 
 
-@register_controller("pd-g", presets=True, law="nfdi.control.baselines.pd")
+@register_controller("pd-g", presets=True, law_module="nfdi.control.baselines.pd")
 def _pd_g(ctx: BuildContext, model: str = "nominal", **gains: Any) -> Any:
     """PD + gravity compensation from the known robot (default the nominal arm)."""
     from nfdi.control.baselines import PDGravityController
@@ -289,7 +292,7 @@ def _pd_g(ctx: BuildContext, model: str = "nominal", **gains: Any) -> Any:
 
 
 @register_controller("slotine-li", seeded=True, presets=True,
-                     law="nfdi.control.baselines.slotine_li")
+                     law_module="nfdi.control.baselines.slotine_li")
 def _slotine_li(ctx: BuildContext, model: str = "perturbed", **gains: Any) -> Any:
     """Slotine–Li adaptive control, π̂(0) from the known robot (default perturbed)."""
     from nfdi.control.baselines import SlotineLiController

@@ -108,16 +108,9 @@ class ComputedTorqueController(_ModelBased):
         self.kp = per_joint("kp (K_p)", kp, self.n)
         self.kv = per_joint("kv (K_v)", kv, self.n)
 
-    def step(
-        self,
-        k: int,
-        x: np.ndarray,
-        xd_k: np.ndarray,
-        xd_k1: np.ndarray,
-        qdd_k: np.ndarray | None = None,
-    ) -> np.ndarray:
+    def law(self, k: int, x: np.ndarray, xd_k: np.ndarray, xd_k1: np.ndarray,
+            qdd_k: np.ndarray | None) -> np.ndarray:
         """τ(k) = rnea(q, q̇, q̈_d − K_v ė − K_p e)."""
-        self.check_step_inputs(x, xd_k, xd_k1)
         n = self.n
         q, v = x[:n], x[n:]
         e, ed = q - xd_k[:n], v - xd_k[n:]
@@ -167,16 +160,9 @@ class DiscreteComputedTorqueController(_ModelBased):
             raise ConfigError(f"need 0 < a δ λ_l < 2; got a δ Λ = "
                               f"{(self.a * self.delta * self.lam).tolist()}")
 
-    def step(
-        self,
-        k: int,
-        x: np.ndarray,
-        xd_k: np.ndarray,
-        xd_k1: np.ndarray,
-        qdd_k: np.ndarray | None = None,
-    ) -> np.ndarray:
+    def law(self, k: int, x: np.ndarray, xd_k: np.ndarray, xd_k1: np.ndarray,
+            qdd_k: np.ndarray | None) -> np.ndarray:
         """u(k) = rnea(q, q̇, −(h + q̇)/δ), h of docs/src/theory.md §3."""
-        self.check_step_inputs(x, xd_k, xd_k1)
         n, lam, d = self.n, self.lam, self.delta
         q, v = x[:n], x[n:]
         e = q - xd_k[:n]

@@ -152,19 +152,12 @@ class DNNController(Controller):
         self._diag = {"r_f": z, "u_nn": z, "u_fb": z, "u_robust": z, "D_hat_norm": 0.0,
                       "C_hat_norm": 0.0, "G_hat_norm": 0.0}
 
-    def step(
-        self,
-        k: int,
-        x: np.ndarray,
-        xd_k: np.ndarray,
-        xd_k1: np.ndarray,
-        qdd_k: np.ndarray | None = None,
-    ) -> np.ndarray:
+    def law(self, k: int, x: np.ndarray, xd_k: np.ndarray, xd_k1: np.ndarray,
+            qdd_k: np.ndarray | None) -> np.ndarray:
         """τ(k) with the weights Ŵ(k), then the forward-Euler update Ŵ(k+1).
 
         docs/src/theory.md §7.
         """
-        self.check_step_inputs(x, xd_k, xd_k1)
         n, lam = self.n, self.lam
         x = np.asarray(x, dtype=float)
         q, v = x[:n], x[n:]

@@ -67,16 +67,9 @@ class PDGravityController(Controller):
     def reset(self, x0: np.ndarray, xd0: np.ndarray) -> None:
         """No internal state."""
 
-    def step(
-        self,
-        k: int,
-        x: np.ndarray,
-        xd_k: np.ndarray,
-        xd_k1: np.ndarray,
-        qdd_k: np.ndarray | None = None,
-    ) -> np.ndarray:
+    def law(self, k: int, x: np.ndarray, xd_k: np.ndarray, xd_k1: np.ndarray,
+            qdd_k: np.ndarray | None) -> np.ndarray:
         """τ(k) = ĝ(q) − K_p e − K_d ė."""
-        self.check_step_inputs(x, xd_k, xd_k1)
         n = self.n
         q = x[:n]
         e, ed = q - xd_k[:n], x[n:] - xd_k[n:]

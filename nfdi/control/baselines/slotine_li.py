@@ -99,16 +99,9 @@ class SlotineLiController(Controller):
         z = np.zeros(self.n)
         self._diag = {"s": z, "u_model": z, "u_fb": z, "pi_change_norm": 0.0}
 
-    def step(
-        self,
-        k: int,
-        x: np.ndarray,
-        xd_k: np.ndarray,
-        xd_k1: np.ndarray,
-        qdd_k: np.ndarray | None = None,
-    ) -> np.ndarray:
+    def law(self, k: int, x: np.ndarray, xd_k: np.ndarray, xd_k1: np.ndarray,
+            qdd_k: np.ndarray | None) -> np.ndarray:
         """τ(k) = Y_SL π̂(k) − K_D s, then π̂(k+1) = π̂(k) − δ Γ Y_SLᵀ s."""
-        self.check_step_inputs(x, xd_k, xd_k1)
         n, lam = self.n, self.lam
         q, v = x[:n], x[n:]
         e, ed = q - xd_k[:n], v - xd_k[n:]

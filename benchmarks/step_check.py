@@ -8,7 +8,8 @@ interleaved loop with one BLAS thread (as ``simulate`` runs the step), on the sh
 arm (δ = 20 ms) and Panda (δ = 5 ms), at the same states:
 
 * ``check (1fc8a32)``: the check as nfdi 1fc8a32 wrote it (``np.shape`` and
-  ``np.isfinite(...).all()`` on each vector), copied below as :func:`check_1fc8a32`;
+  ``np.isfinite(...).all()`` on each vector), which is the entry-by-entry path of today's
+  check (:data:`check_1fc8a32`);
 * ``check``: ``Controller.check_step_inputs`` of the nfdi this script imports;
 * each baseline's ``step`` (pd-g, ct-perturbed, dct-perturbed, slotine-li, dnn) built by the
   registry with the arm's presets.
@@ -33,7 +34,7 @@ from pathlib import Path
 import numpy as np
 
 import nfdi
-from nfdi.errors import ShapeError, WrongShapeError
+from nfdi.control import Controller
 from nfdi.sim.closed_loop import blas_thread_limit
 from nfdi.study import ArmSetup
 
@@ -41,15 +42,10 @@ RESULTS = Path(__file__).resolve().parent / "results" / "step_check.json"
 BASELINES = ("pd-g", "ct-perturbed", "dct-perturbed", "slotine-li", "dnn")
 
 
-def check_1fc8a32(self, x, xd_k, xd_k1) -> None:
-    """``Controller.check_step_inputs`` as nfdi 1fc8a32 wrote it (the reference)."""
-    two = 2 * self.n
-    for name, arr in (("x", x), ("xd_k", xd_k), ("xd_k1", xd_k1)):
-        if np.shape(arr) != (two,):
-            raise WrongShapeError(name, (two,), np.shape(arr),
-                                  owner=f"controller '{self.name}' (x = [q; q̇])")
-    if not (np.isfinite(x).all() and np.isfinite(xd_k).all() and np.isfinite(xd_k1).all()):
-        raise ShapeError(f"{self.name}: the state or reference is not finite (NaN/inf)")
+#: ``Controller.check_step_inputs`` as nfdi 1fc8a32 wrote it (``np.shape`` and
+#: ``np.isfinite(...).all()`` on each vector): today's entry-by-entry path, verbatim (at
+#: 1fc8a32 itself, ``check_step_inputs``).
+check_1fc8a32 = getattr(Controller, "_check_step_inputs_entrywise", Controller.check_step_inputs)
 
 
 def _interleaved_us(fns: dict, states: list, blocks: int, repeats: int) -> dict:

@@ -25,6 +25,8 @@ from nfdi.errors import ShapeError, WrongShapeError
 
 __all__ = ["Controller"]
 
+_isfinite = math.isfinite
+
 
 class Controller(ABC):
     """Discrete-time controller u(k) = κ(k, x(k), x_d(k), x_d(k+1)).
@@ -111,16 +113,17 @@ class Controller(ABC):
     def check_step_inputs(self, x: np.ndarray, xd_k: np.ndarray, xd_k1: np.ndarray) -> None:
         """Raise ShapeError unless x, x_d(k), x_d(k+1) are finite (2n,) vectors.
 
-        The usual case — three (2n,) arrays whose squared norms add up to a finite number,
-        hence all finite — costs three dot products; anything else (lists, a NaN, a wrong
-        shape, entries so large that the squares overflow) takes the entry-by-entry check.
+        The usual case is cheap (benchmarks/step_check.py): three (2n,) arrays whose entries
+        add up to a finite number (a NaN or an infinity never does) pass; anything else —
+        lists, a NaN, a wrong shape, entries so large that their sum overflows — takes the
+        entry-by-entry check, which names the bad input.
         """
         shape = (2 * self.n,)
         try:
             if (x.shape == shape and xd_k.shape == shape and xd_k1.shape == shape
-                    and math.isfinite(x.dot(x) + xd_k.dot(xd_k) + xd_k1.dot(xd_k1))):
+                    and _isfinite(sum(x.tolist()) + sum(xd_k.tolist()) + sum(xd_k1.tolist()))):
                 return
-        except (AttributeError, TypeError, ValueError):  # not arrays, or not numbers
+        except (AttributeError, TypeError, ValueError, OverflowError):  # not float arrays
             pass
         self._check_step_inputs_entrywise(x, xd_k, xd_k1)
 

@@ -12,7 +12,7 @@ A :class:`RunSpec` is a small JSON description of one run (robot by name or URDF
 ArmSetup options, controller name + overrides, scenario fields, seed, plant). Its
 :attr:`~RunSpec.digest` also covers the robot's fingerprint, the plant, the nfdi version, the
 gain presets and the versions of the code that makes the run — the controller's law and the
-simulator (their ``LAW_VERSION``, :func:`expected_law_versions`) —, so a run made with other
+simulator (their ``LAW_VERSION``, :mod:`nfdi.study.versions`) —, so a run made with other
 settings or by another version of a law is never silently reused: a resumed study re-runs
 it, and says how many it re-runs because their versions differ.
 
@@ -45,9 +45,9 @@ from pathlib import Path
 from typing import Any
 
 from nfdi.errors import ConfigError, DivergenceError
+from nfdi.study.versions import expected_law_versions, version_change
 
-__all__ = ["TIMING_FIELDS", "RunSpec", "build_run", "default_executor", "expected_law_versions",
-           "run_many", "run_spec"]
+__all__ = ["TIMING_FIELDS", "RunSpec", "build_run", "default_executor", "run_many", "run_spec"]
 
 #: Record fields that depend on the machine's speed (everything else is reproducible).
 TIMING_FIELDS = ("wall_time", "started", "step_time")
@@ -140,15 +140,6 @@ def _hashed_fields(spec: RunSpec) -> dict[str, Any]:
             "nfdi_version": __version__,
             "presets": jsonable(presets, "gain presets", nan_to_none=True),
             "law_versions": expected_law_versions(spec.controller)}
-
-
-def expected_law_versions(controller: str) -> dict[str, int | None]:
-    """``{"controller": LAW_VERSION of the registered controller's law (None: unversioned),
-    "simulator": LAW_VERSION of nfdi.sim}`` — what a run of ``controller`` made now records."""
-    from nfdi.sim.closed_loop import LAW_VERSION
-    from nfdi.study.registry import law_version
-
-    return {"controller": law_version(controller), "simulator": LAW_VERSION}
 
 
 # ---------------------------------------------------------------------- arms, per thread
@@ -447,25 +438,14 @@ def _resumed(specs: list[RunSpec], keys: list[str], digests: list[str],
 
 
 def _version_change(out: Path, key: str, controller: str) -> list[str]:
-    """``["<what changed>"]`` when the finished run saved under ``key`` was made by other law
-    or simulator versions than the current ones, else ``[]``."""
+    """``[what changed]`` when the finished run saved under ``key`` was made by other law or
+    simulator versions than the current ones, else ``[]``."""
     try:
         record = json.loads(_paths(out, key)[0].read_text())
     except (OSError, ValueError):
         return []
-    if not isinstance(record, dict) or record.get("status") not in ("completed", "diverged"):
-        return []
-    saved, now = record.get("law_versions"), expected_law_versions(controller)
-    if saved == now:
-        return []
-    if not isinstance(saved, dict):
-        return ["saved without law versions (an older nfdi)"]
-    parts = []
-    if saved.get("controller") != now["controller"]:
-        parts.append(f"{controller} {saved.get('controller')} → {now['controller']}")
-    if saved.get("simulator") != now["simulator"]:
-        parts.append(f"simulator {saved.get('simulator')} → {now['simulator']}")
-    return [", ".join(parts)]
+    change = version_change(record, controller)
+    return [] if change is None else [change]
 
 
 def _run(specs: list[RunSpec], keys: list[str], study: _Study, executor: cf.Executor | None,

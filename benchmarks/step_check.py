@@ -139,7 +139,7 @@ def main() -> int:
                   f"{s['spread']:.2f}]")
         print(f"  check (1fc8a32) ÷ check: {row['check_ratio_old_over_new']:.1f}")
     doc = {"command": "python benchmarks/step_check.py" + (" --quick" if args.quick else ""),
-           "commit": _commit(), "nfdi_path": str(Path(nfdi.__file__).parent),
+           "commit": _commit(),
            "load_average": load, "machine": platform.machine(),
            "python": platform.python_version(), "numpy": np.__version__,
            "blocks": blocks, "repeats": repeats, "states": count, "arms": table}

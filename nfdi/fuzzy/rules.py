@@ -3,11 +3,15 @@
 Antecedents are the premise functions z(x), their bounds [z_min, z_max] over the state box and
 the structure; consequents are the stacked arrays M (m, n, n), A (m, n, 2n), b (m, n).
 
-Memberships E_j1 = (z_j − z_j^min)/(z_j^max − z_j^min) clipped to [0, 1], E_j2 = 1 − E_j1.
+Memberships E_j1 = (z_j − z_j^min)/(z_j^max − z_j^min) clipped to [0, 1], E_j2 = 1 − E_j1,
+computed as a true division, so a premise at its bound is exactly at its vertex: z = z^max
+gives E_j1 = 1, z = z^min gives 0 (x·(1/x) is 1 − 2⁻⁵³ for about 14 % of widths x).
 
 * product (the paper): m = 2^p rules; rule i picks s_j ∈ {max, min} per premise from the bits
   of i (most significant bit ↔ premise 0; bit 1 ↔ max), θ_i = Π_j E_{j,s_j}.
 * additive: m = 2p rules; rule 2j ↔ (j, max), rule 2j+1 ↔ (j, min), θ = E/p.
+* no premise (p = 0: an arm whose D, C, g are constant over the box): product, one rule,
+  θ = (1,) — the linear model.
 
 Both have Σθ = 1, θ ≥ 0 for every z (also outside the box) and a *vertex matrix* V (m, p) with
 Σ_i θ_i V_i = z inside the box; the consequents are X_i = X^c + Σ_j V_ij G_j^X, so the blend
@@ -41,6 +45,9 @@ def check_structure(structure: str, p: int, max_rules: int = MAX_PRODUCT_RULES) 
     """Validate a structure name for p premises; ConfigError if product would be too large."""
     if structure not in STRUCTURES:
         raise InvalidChoiceError("structure", structure, STRUCTURES)
+    if structure == "additive" and p == 0:
+        raise ConfigError("structure='additive' needs at least one premise (θ = E/p); with "
+                          "none (D, C, g constant over the box) use 'product': one rule")
     if structure == "product" and 2**p > max_rules:
         raise ConfigError(
             f"structure='product' with p = {p} premises would need 2^{p} = {2**p:,} rules "
@@ -123,7 +130,7 @@ class RuleBase:
         self.A = readonly(A)
         self.b = readonly(b)
         self.meta = dict(meta or {})
-        self._inv_width = 1.0 / (self.upper - self.lower)
+        self._width = self.upper - self.lower  # E_j1 = (z_j − z_j^min) / width_j
         self._lo = np.array(self.lower)
         self._pshape = (p,)
         self._select = None
@@ -138,8 +145,8 @@ class RuleBase:
                 select[np.arange(p * m), rows] = 1.0
                 self._select = select
                 self._pm_shape = (p, m)
-                self._lo_list, self._iw_list = self._lo.tolist(), self._inv_width.tolist()
-        self._inv_p = np.full(m, 1.0 / p)
+                self._lo_list, self._width_list = self._lo.tolist(), self._width.tolist()
+        self._inv_p = np.full(m, 1.0 / max(p, 1))
         self._Mf = self.M.reshape(m, -1)
         self._Af = self.A.reshape(m, -1)
 
@@ -151,7 +158,7 @@ class RuleBase:
 
     def memberships(self, z: np.ndarray) -> np.ndarray:
         """E_j1 (…, p) = (z_j − z_j^min)/(z_j^max − z_j^min) clipped to [0, 1]; E_j2 = 1 − E_j1."""
-        e = (np.asarray(z, dtype=float) - self._lo) * self._inv_width
+        e = (np.asarray(z, dtype=float) - self._lo) / self._width
         return np.minimum(np.maximum(e, 0.0), 1.0)
 
     def firing_strengths(self, z: Any) -> np.ndarray:
@@ -175,15 +182,15 @@ class RuleBase:
         # Python floats; the factors F = [E_·2; E_·1] (2p,) gathered by one product with a 0/1
         # selector (exact: one 1 per row), multiplied premise by premise in one reduction.
         e1 = [
-            0.0 if (e := (zj - lo) * iw) < 0.0 else (1.0 if e > 1.0 else e)  # NaN stays NaN
-            for zj, lo, iw in zip(z.tolist(), self._lo_list, self._iw_list, strict=True)
+            0.0 if (e := (zj - lo) / w) < 0.0 else (1.0 if e > 1.0 else e)  # NaN stays NaN
+            for zj, lo, w in zip(z.tolist(), self._lo_list, self._width_list, strict=True)
         ]
         f = _array([1.0 - e for e in e1] + e1)
         return _multiply_reduce(select.dot(f).reshape(self._pm_shape), axis=0)
 
     def _firing_one(self, z: np.ndarray) -> np.ndarray:
         """θ (m,) for one z (p,) (float64) without the selector (additive or large p)."""
-        e1 = (z - self._lo) * self._inv_width
+        e1 = (z - self._lo) / self._width
         e1 = _minimum(_maximum(e1, 0.0), 1.0)
         if self.structure == "product":
             return np.abs(self._off - e1).prod(axis=1)
@@ -194,7 +201,7 @@ class RuleBase:
 
     def _firing_batch(self, z: np.ndarray) -> np.ndarray:
         """θ (N, m) for z (N, p)."""
-        e1 = (z - self._lo) * self._inv_width
+        e1 = (z - self._lo) / self._width
         e1 = np.minimum(np.maximum(e1, 0.0), 1.0)  # faster than np.clip on small arrays
         if self.structure == "product":
             # factor of rule i for premise j: E_j1 if bit j of i is set, else E_j2 = 1 − E_j1

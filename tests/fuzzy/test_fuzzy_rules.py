@@ -40,6 +40,40 @@ def test_theta_is_clipped_outside(rules):
     np.testing.assert_array_equal(rules.firing_strengths(far), rules.firing_strengths(at))
 
 
+#: Panda's premise 0 as one machine's extraction bounded it: (hi − lo)·(1/(hi − lo)) ≠ 1.
+PANDA_Z0 = (-0.0794974179671107, 3.896870172208771)
+
+
+@pytest.mark.parametrize("structure", ["product", "additive"])
+def test_membership_is_exact_at_the_bounds(structure):
+    """z = z^max gives E = 1 and z = z^min gives E = 0 exactly, on every path (one z, the
+    selector, the batch), for any width — a true division, not z·(1/w) (≠ 1 for ~14 % of w)."""
+    from nfdi.fuzzy.premises import CallablePremises
+
+    p = 3
+    rng = np.random.default_rng(0)
+    lows = np.vstack([[PANDA_Z0[0]] * p, rng.uniform(-5, 0, size=(199, p))])
+    highs = np.vstack([[PANDA_Z0[1]] * p, lows[1:] + rng.uniform(1e-3, 5, size=(199, p))])
+    lo, hi = PANDA_Z0
+    assert (hi - lo) * (1.0 / (hi - lo)) != 1.0  # the old form misses this bound
+    prem = CallablePremises([lambda x: 0.0] * p, 1)
+    m = 2**p if structure == "product" else 2 * p
+    top = m - 1 if structure == "product" else None
+    for lower, upper in zip(lows, highs, strict=True):
+        r = RuleBase(prem, lower, upper, structure, np.zeros((m, 1, 1)), np.zeros((m, 1, 2)),
+                     np.zeros((m, 1)))
+        np.testing.assert_array_equal(r.memberships(upper), 1.0)
+        np.testing.assert_array_equal(r.memberships(lower), 0.0)
+        at_max, at_min = r.firing_strengths(upper), r.firing_strengths(lower)
+        batch = r.firing_strengths(np.vstack([upper, lower]))
+        np.testing.assert_array_equal(batch, [at_max, at_min])
+        if top is not None:  # the all-max rule fires alone at z^max, rule 0 at z^min
+            assert at_max[top] == 1.0 and at_min[0] == 1.0
+            assert at_max.sum() == 1.0 and at_min.sum() == 1.0
+        else:
+            np.testing.assert_array_equal(at_max, np.tile([1.0, 0.0], p) / p)
+
+
 def test_theta_reproduces_z_inside(rules):
     """Σ θ_i V_i = z inside the box (the vertex identity behind exactness, §2)."""
     z = _random_z(rules, 100, 1.0)

@@ -181,25 +181,38 @@ def _polished_range(premises: PremiseSet, j: int, box: StateBox, q_hi: np.ndarra
     return new_lo, new_hi
 
 
+#: Relative gap of the Christoffel symmetry that passes (against max |C(q, e_k)|) …
+CHRISTOFFEL_RTOL = 1e-9
+#: … and its absolute floor, against max |D(q)| (the basis is C at unit velocities, so D's
+#: scale with no velocity factor): round-off when C ≡ 0 (a constant-inertia arm).
+CHRISTOFFEL_FLOOR = 1e-12
+
+
 def _check_christoffel(robot: Any, q: np.ndarray) -> None:
     """ExtractionError unless C(q, e_k)_ab = C(q, e_b)_ak, which the C-premise polish uses.
 
     Pinocchio's C is Christoffel-consistent, so this holds for every robot it builds; the
     check guards the polished C bounds (their values come through the polarization of
-    :meth:`Robot.coriolis_column_jacobian`) against a model where it would not.
+    :meth:`Robot.coriolis_column_jacobian`) against a model where it would not. The gap
+    passes up to max(1e-9 · max|C(q, e_k)|, 1e-12 · max|D(q)|): round-off of a basis ≈ 0 is
+    not a broken symmetry.
     """
-    basis = robot.coriolis_basis(np.ascontiguousarray(q, dtype=float))  # [k, a, b]
+    q = np.ascontiguousarray(q, dtype=float)
+    basis = robot.coriolis_basis(q)  # [k, a, b]
     gap = float(np.abs(basis - basis.transpose(2, 1, 0)).max())
-    scale = max(float(np.abs(basis).max()), np.finfo(float).tiny)
-    if gap > 1e-9 * scale:
+    scale = float(np.abs(basis).max())
+    tol = max(CHRISTOFFEL_RTOL * scale, CHRISTOFFEL_FLOOR * float(np.abs(robot.inertia(q)).max()))
+    if gap > tol:
         raise ExtractionError(
             f"robot '{robot.name}': its Coriolis matrix is not Christoffel-consistent "
-            f"(max |C(q, e_k)_ab − C(q, e_b)_ak| = {gap:.2e} against {scale:.2e}), which the "
-            "C-premise bound search needs; extract with polish=False")
+            f"(max |C(q, e_k)_ab − C(q, e_b)_ak| = {gap:.2e} > {tol:.2e}, from max "
+            f"|C(q, e_k)| = {scale:.2e}), which the C-premise bound search needs; extract "
+            "with polish=False")
 
 
 def premise_bounds(premises: PremiseSet, X: np.ndarray, Z: np.ndarray, box: StateBox, *,
                    margin: float, seed: int, polish: bool = True, maxiter: int = 30,
+                   floor: np.ndarray | None = None,
                    on_premise: Callable[[int], Any] | None = None
                    ) -> tuple[np.ndarray, np.ndarray, dict[str, Any]]:
     """Bounds of every premise over ``box``.
@@ -212,6 +225,8 @@ def premise_bounds(premises: PremiseSet, X: np.ndarray, Z: np.ndarray, box: Stat
         seed: seed of the velocity corners used for ``state`` premises.
         polish: refine the sampled extremes by local search.
         maxiter: iterations of each local search.
+        floor: (p,) the smallest sampled range of a varying premise (default 0): a premise
+            whose range is not above it is constant (round-off), and refused.
         on_premise: called with 1 after each premise's polish (a progress bar's update).
 
     Returns:
@@ -219,12 +234,17 @@ def premise_bounds(premises: PremiseSet, X: np.ndarray, Z: np.ndarray, box: Stat
         local search found (fraction of the sampled range).
     """
     n = box.n
+    if premises.p == 0:  # the one-rule model of a constant arm
+        return np.zeros(0), np.zeros(0), {"polish_gain": 0.0, "margin": float(margin)}
     lo, hi, arg_lo, arg_hi = _sampled_ranges(premises, X, Z, box, seed)
     width = hi - lo
-    flat_premises = [premises.names[j] for j in np.flatnonzero(~(width > 0))]
-    if flat_premises:
-        raise ExtractionError(f"premise(s) {flat_premises} are constant over the state box; "
-                              "drop them")
+    floor = np.zeros(premises.p) if floor is None else np.asarray(floor, dtype=float)
+    flat = np.flatnonzero(~(width > floor))
+    if flat.size:
+        raise ExtractionError(
+            "premise(s) " + ", ".join(f"{premises.names[j]} (range {width[j]:.2e} ≤ "
+                                      f"{floor[j]:.2e})" for j in flat)
+            + " are constant over the state box (round-off only); drop them")
     if polish and isinstance(premises, EntryPremises) and "C" in premises.groups:
         _check_christoffel(premises.robot, X[0, :n])
     gain = 0.0

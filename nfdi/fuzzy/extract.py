@@ -38,6 +38,7 @@ from nfdi.fuzzy.fitting import (
     fit_entry_group,
     group_columns,
     group_matrices,
+    group_scales,
     select_entries,
 )
 from nfdi.fuzzy.model import SectorModel
@@ -52,6 +53,7 @@ from nfdi.fuzzy.premises import (
 from nfdi.fuzzy.rules import MAX_PRODUCT_RULES, RuleBase, check_structure
 
 __all__ = [
+    "EXTRACTION_VERSION",
     "MAX_AUTO_PRODUCT_PREMISES",
     "extract_sector_model",
     "extraction_bytes",
@@ -61,6 +63,11 @@ __all__ = [
 
 #: structure="auto" picks the product rule base while p ≤ this, the additive one beyond.
 MAX_AUTO_PRODUCT_PREMISES = 10
+#: Version of the extraction: raised whenever the same settings give a different model
+#: (2: round-off floors tied to the arm's scale, one-rule models of constant arms). Saved in
+#: ``model.settings["extraction_version"]`` and part of ArmSetup's model-cache key, so a
+#: cache never hands back a model that older code extracted.
+EXTRACTION_VERSION = 2
 
 
 def _resolve_premises(robot: Any, premises: Any, n: int) -> PremiseSet | str:
@@ -133,7 +140,10 @@ def extract_sector_model(
             arms), entry names (``["D[0,1]", "C[1,0]", ...]``), callables x -> float, or
             (name, callable) pairs. Hand-given premises get least-squares affine maps.
         rank_tol: relative rank tolerance of the pivoted QR.
-        constant_tol: an entry with std ≤ constant_tol · (group's max |entry|) is constant.
+        constant_tol: an entry with std ≤ constant_tol · max(group's max |entry|, the
+            group's scale on this arm, :func:`nfdi.fuzzy.fitting.group_scales`) is constant
+            (so an entry ≡ 0 computed with round-off is constant too). An arm with no
+            varying entry gets no premise: one rule, the linear model.
         margin: the premise bounds are widened on both sides by margin × range.
         polish: refine the sampled premise extremes by a bounded local search over q
             (:func:`nfdi.fuzzy.bounds.premise_bounds`).
@@ -204,18 +214,19 @@ def extract_sector_model(
     t = time.perf_counter()
     columns = group_columns(n)
     Y = group_matrices(D, C, g)
+    v_max = float(np.max(np.abs(np.concatenate([box.v_lower, box.v_upper]))))
+    scales = group_scales(robot, D, v_max)  # what round-off is judged against, per group
     group_stats: dict[str, dict[str, Any]] = {}
     if chosen == "auto":
         entries: list[tuple[str, int, int]] = []
         picks = {}
         for grp in GROUPS:
-            idx, constant = select_entries(Y[grp], rank_tol=rank_tol, constant_tol=constant_tol)
+            idx, constant = select_entries(Y[grp], rank_tol=rank_tol, constant_tol=constant_tol,
+                                           scale=scales[grp])
             _check_sample_count(robot.name, grp, idx.size, int((~constant).sum()), int(samples))
             picks[grp] = (idx, constant)
             entries += [(grp, *columns[grp][i]) for i in idx]
-        if not entries:
-            raise ExtractionError(f"robot '{robot.name}': every entry of D, C, g is constant "
-                                  "over the box; nothing to extract")
+        # no entry varies (D, C, g constant over the box): no premise, one rule — the linear model
         prem: PremiseSet = EntryPremises(robot, entries)
     elif chosen == "paper":
         prem = PaperPremises.fit(robot, seed=seed)
@@ -239,7 +250,7 @@ def extract_sector_model(
     for grp in GROUPS:
         cols = np.flatnonzero((groups == grp) | (groups == "user"))
         Yg = Y[grp]
-        scale = max(float(np.abs(Yg).max(initial=0.0)), np.finfo(float).tiny)
+        scale = max(float(np.abs(Yg).max(initial=0.0)), scales[grp], np.finfo(float).tiny)
         if picks is not None:  # auto: premises are entries, constants are constants
             c, G, res = fit_entry_group(Z[:, cols], Yg, *picks[grp])
         else:
@@ -277,6 +288,7 @@ def extract_sector_model(
     try:
         lower, upper, bound_info = premise_bounds(
             prem, X, Z, box, margin=margin, seed=seed, polish=polish,
+            floor=_range_floors(prem, scales, constant_tol),
             on_premise=None if bar is None else bar.update)
     finally:
         if bar is not None:
@@ -301,6 +313,7 @@ def extract_sector_model(
         "fit_tol": float(fit_tol),
         "premises": premises if isinstance(premises, str) else "given",
         "certificate_states": int(certificate_states),
+        "extraction_version": EXTRACTION_VERSION,
     }
     model = SectorModel(robot=robot, box=box, delta=float(delta), premises=prem, rules=rules,
                         affine=affine, structure=structure, alpha_M_estimate=alpha_M,
@@ -316,6 +329,15 @@ def extract_sector_model(
     model.info["timing"] = timing
     model.info["extraction_seconds"] = timing["extraction"]
     return model
+
+
+def _range_floors(prem: PremiseSet, scales: dict[str, float], constant_tol: float
+                  ) -> np.ndarray:
+    """(p,) the smallest range of a varying premise: constant_tol × its group's scale for
+    entries of D, C, g (a narrower one is round-off of a constant entry); 0 for others."""
+    if not isinstance(prem, EntryPremises):
+        return np.zeros(prem.p)
+    return np.array([constant_tol * scales[grp] for grp in prem.groups], dtype=float)
 
 
 def _check_sample_count(robot: str, group: str, rank: int, varying: int, samples: int) -> None:

@@ -8,13 +8,15 @@ triangle of D(q), the entries of C(q, q̇) and of g(q) (:data:`GROUPS`).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from scipy.linalg import lstsq, qr
 
 __all__ = ["GROUPS", "AffineMaps", "affine_from_groups", "fit_affine", "fit_entry_group",
-           "group_columns", "group_matrices", "select_entries"]
+           "group_columns", "group_matrices", "group_scales", "select_entries"]
 
 #: the entry groups, in order: vech D, vec C, g.
 GROUPS = ("D", "C", "g")
@@ -75,20 +77,45 @@ def group_matrices(D: np.ndarray, C: np.ndarray, g: np.ndarray) -> dict[str, np.
     return {"D": D[:, iu[0], iu[1]], "C": C.reshape(C.shape[0], -1), "g": g}
 
 
-def select_entries(Y: np.ndarray, *, rank_tol: float, constant_tol: float
-                   ) -> tuple[np.ndarray, np.ndarray]:
+def group_scales(robot: Any, D: np.ndarray, v_max: float) -> dict[str, float]:
+    """Per group, the size of the arm's terms that round-off is judged against (§2).
+
+    Args:
+        robot: the robot (its total mass m and gravity g₀).
+        D: (N, n, n) inertia matrices at the sample states.
+        v_max: the largest |q̇| of the state box.
+
+    Returns:
+        ``{"D": max|D|, "C": max|D| · v_max, "g": |g₀| √(m · max_j D_jj)}``. C(q, q̇) is
+        D's Christoffel combination times q̇; g is bounded by it: with r_ij the distance of
+        link i's centre of mass from axis j, |g_j| ≤ |g₀| Σ_i m_i r_ij ≤ |g₀| √(m Σ_i m_i
+        r_ij²) ≤ |g₀| √(m D_jj) (Cauchy–Schwarz, then the parallel-axis theorem). A group
+        whose entries are all ≡ 0 (a constant-inertia arm's C) is compared with these, not
+        with its own round-off.
+    """
+    d_max = float(np.abs(D).max(initial=0.0))
+    diag = float(np.diagonal(D, axis1=1, axis2=2).max(initial=0.0))
+    mass = float(sum(inertia.mass for inertia in robot.model.inertias))
+    g0 = float(np.linalg.norm(robot.gravity_vector))
+    return {"D": d_max, "C": d_max * float(v_max), "g": g0 * math.sqrt(max(mass * diag, 0.0))}
+
+
+def select_entries(Y: np.ndarray, *, rank_tol: float, constant_tol: float,
+                   scale: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
     """Minimal premise columns of a sample matrix by column-pivoted QR (docs/src/theory.md §2).
 
     Args:
         Y: (N, k) samples of a group's entries.
         rank_tol: a pivot |R_ii| counts while ≥ rank_tol · |R_00| (columns scaled by std).
-        constant_tol: a column is constant when its std ≤ constant_tol · max|Y|.
+        constant_tol: a column is constant when its std ≤ constant_tol · max(max|Y|, scale).
+        scale: the group's size on this arm (:func:`group_scales`): entries that vary by
+            round-off only are constant even when the whole group is round-off.
 
     Returns:
         (chosen, constant): sorted indices of the premise columns and a bool mask (k,) of
         the constant ones.
     """
-    scale = max(float(np.abs(Y).max(initial=0.0)), np.finfo(float).tiny)
+    scale = max(float(np.abs(Y).max(initial=0.0)), float(scale), np.finfo(float).tiny)
     std = Y.std(axis=0)
     constant = std <= constant_tol * scale
     varying = np.flatnonzero(~constant)

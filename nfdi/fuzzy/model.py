@@ -171,8 +171,9 @@ class SectorModel:
                 + (f"{s['constant']} constant, " if s.get("constant") is not None else "")
                 + f"{s['premises']} premises, fit residual {s['residual']:.1e}"
                 for g, s in groups.items()))
-        width = max(len(nm) for nm in self.premise_names)
-        lines.append("  premises:")
+        width = max((len(nm) for nm in self.premise_names), default=0)
+        lines.append("  premises:" if self.n_premises else
+                     "  premises: none (D, C, g constant over the box: one rule, linear)")
         for nm, lo, hi in zip(self.premise_names, self.rules.lower, self.rules.upper,
                               strict=True):
             lines.append(f"    {nm:<{width}}  ∈ [{lo:+.6g}, {hi:+.6g}]")

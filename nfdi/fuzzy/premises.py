@@ -143,7 +143,7 @@ class EntryPremises(PremiseSet):
     Args:
         robot: the nominal ``nfdi.Robot`` they are evaluated on.
         entries: (group, a, b) triples, group ∈ {"D", "C", "g"} (b ignored for g), in premise
-            order.
+            order; none for an arm whose D, C, g are constant (the one-rule model).
     """
 
     def __init__(self, robot: Any, entries: Sequence[tuple[str, int, int]]) -> None:
@@ -161,8 +161,6 @@ class EntryPremises(PremiseSet):
             norm.append((group, a, b))
         if len(set(norm)) != len(norm):
             raise ConfigError(f"duplicate premise entries in {norm}")
-        if not norm:
-            raise ConfigError("at least one premise entry is needed")
         self.entries = tuple(norm)
         self.names = tuple(entry_name(*e) for e in norm)
         self.groups = tuple(e[0] for e in norm)

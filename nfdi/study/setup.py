@@ -82,7 +82,8 @@ class ArmSetup:
         initial_offset: initial position error on every joint (rad).
         plant_step: RK4 step of the plant (s).
         model_cache: a folder to keep extracted sector models in, keyed by the robot's
-            fingerprint and the extraction settings but not δ (``None``: memory only).
+            fingerprint, the extraction settings and the extractor's version
+            (:data:`nfdi.fuzzy.extract.EXTRACTION_VERSION`) but not δ (``None``: memory only).
 
     One extraction serves every δ: the model and the physical priors at another period are
     the first ones re-timed (:mod:`nfdi.fuzzy.retime`; equal to a fresh extraction).
@@ -189,9 +190,12 @@ class ArmSetup:
         return self._models[key]
 
     def _extraction_settings(self) -> dict[str, Any]:
+        from nfdi.fuzzy import extract
+
         premises = self.premises if isinstance(self.premises, str) else repr(self.premises)
         return {"samples": self.samples, "seed": self.seed, "premises": premises,
-                "box": self.box.to_json(), "polish": self.polish}
+                "box": self.box.to_json(), "polish": self.polish,
+                "extraction_version": extract.EXTRACTION_VERSION}  # no model of older code
 
     def _cache_path(self) -> Path | None:
         if self.model_cache is None:

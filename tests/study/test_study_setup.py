@@ -131,3 +131,28 @@ def test_result_metrics_is_typed_and_matches_the_dict():
     assert np.isnan(m.recovery_time).all()  # no disturbance
     with pytest.raises(ConfigError, match="no window 'late'"):
         m.window("late")
+
+
+def test_constant_inertia_arm_gets_the_dnf_and_it_tracks(constant_arm):
+    """C ≡ 0 and D, g constant (round-off only): ArmSetup extracts the one-rule model, it
+    certifies, and the DNF tracks — refused before (Christoffel check, then 9.8 % of the
+    certificate's states outside round-off sectors)."""
+    arm = ArmSetup(constant_arm, samples=256)
+    assert arm.model.certificate.passed and arm.model.n_rules == 1
+    late = {}
+    for name in ("dnf", "pd-g"):
+        result = arm.simulate(name, duration=2.0)
+        assert result.meta["status"] == "completed"
+        late[name] = result.metrics(windows={"late": (1.0, 2.0)}).window("late").max
+    assert np.all(late["dnf"] < 2e-3)  # measured 2e-5, 5e-4 rad; the initial error is 0.1 rad
+    assert np.all(late["dnf"] < late["pd-g"])
+
+
+def test_model_cache_key_has_the_extractor_version(tmp_path, monkeypatch):
+    """A cached model is found by the extractor's version too: a model that older code
+    extracted (other premises, other bounds) is never handed back."""
+    from nfdi.fuzzy import extract
+
+    path = ArmSetup("two_link", model_cache=tmp_path)._cache_path()
+    monkeypatch.setattr(extract, "EXTRACTION_VERSION", extract.EXTRACTION_VERSION + 1)
+    assert ArmSetup("two_link", model_cache=tmp_path)._cache_path() != path

@@ -54,6 +54,11 @@ def python_script(path: Path) -> str:
 #: A number standing alone (not part of a name such as ``panda_link7`` or ``D[0,0]``'s 0).
 NUMBER_RE = re.compile(r"(?<![\w.])[-+]?(?:\d+\.\d*|\.\d+|\d+)(?:[eE][-+]?\d+)?(?![\w])")
 ELLIPSIS = "…"
+#: The round-off floor: a shown decimal below it in magnitude (an exactness 2.59e-14, a fit
+#: residual 2.2e-16) is round-off, whose digits depend on the CPU's numpy/BLAS kernels; it
+#: matches any printed number below the floor. Far below what the guides state about such
+#: numbers (the certificate passes at ≤ 1e-9), so a real loss of exactness still fails.
+ROUND_OFF_FLOOR = 1e-12
 
 
 def paired_outputs(path: Path) -> list[tuple[Block, Block | None]]:
@@ -87,10 +92,13 @@ def _literal(text: str) -> str:
 
 
 def _close(expected: str, actual: str) -> bool:
-    """Integers exactly; decimals within 2 units of the expected's last digit or 1 %."""
+    """Integers exactly; decimals within 2 units of the expected's last digit or 1 %, and
+    below :data:`ROUND_OFF_FLOOR` any number below it."""
     if re.fullmatch(r"[-+]?\d+", expected):
         return expected.lstrip("+") == actual.lstrip("+")
     e, a = float(expected), float(actual)
+    if abs(e) < ROUND_OFF_FLOOR:
+        return abs(a) < ROUND_OFF_FLOOR
     mantissa = expected.lower().split("e")[0]
     decimals = len(mantissa.split(".")[1]) if "." in mantissa else 0
     exponent = int(expected.lower().split("e")[1]) if "e" in expected.lower() else 0
@@ -109,8 +117,9 @@ def output_mismatch(expected: str, actual: str) -> str | None:
     """None when ``actual`` (printed) matches ``expected`` (shown), else what differs.
 
     Shown lines match printed lines one by one; a shown line that is only ``…`` stands for
-    any number of printed lines. Numbers are compared as numbers (:func:`_close`); write
-    ``…`` for what depends on the machine (timings).
+    any number of printed lines. Numbers are compared as numbers (:func:`_close`; round-off
+    below :data:`ROUND_OFF_FLOOR` as any number below it); write ``…`` for what depends on
+    the machine (timings).
     """
     want = [ln for ln in expected.splitlines() if ln.strip()]
     got = [ln for ln in actual.splitlines() if ln.strip()]

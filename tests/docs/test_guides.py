@@ -3,7 +3,10 @@
 ``tests/docs/run_guide.py`` runs a page's Python blocks in one namespace (and its ``nfdi …``
 bash blocks) in a fresh directory; a ```` ```text ```` block right after a Python block is
 what that block prints, compared line by line (numbers as numbers, ``…`` for what depends on
-the machine: see ``guide_blocks.output_mismatch``). Blocks marked
+the machine: see ``guide_blocks.output_mismatch``). Round-off-level numbers (an exactness
+2.59e-14, a fit residual 2.2e-16) follow the floor rule, not ``…``: a shown number below
+``guide_blocks.ROUND_OFF_FLOOR`` (1e-12) matches any printed number below it, so the page
+keeps its numbers and a CPU with other kernels still matches them. Blocks marked
 ``<!-- not-run: REASON -->`` are skipped; every guide keeps blocks that run.
 """
 
@@ -23,8 +26,9 @@ from guide_blocks import blocks, output_mismatch, paired_outputs  # noqa: E402
 ROOT = Path(__file__).resolve().parents[2]
 DOCS = ROOT / "docs" / "src"
 
-#: The guides, with the test's timeout in s (under load on 2 cores).
-GUIDES = {"index.md": 600, "quickstart.md": 600, "own-arm.md": 900, "controller.md": 600,
+#: The guides, with the test's timeout in s: ≥ 10× a run at a load of 4–6 on 2 cores
+#: (measured: own-arm 142 s, quickstart 60 s, paper 24 s, index 19 s, controller 4 s).
+GUIDES = {"index.md": 600, "quickstart.md": 900, "own-arm.md": 1800, "controller.md": 600,
           "paper.md": 600}
 
 
@@ -72,3 +76,13 @@ def test_output_matching() -> None:
     assert output_mismatch("a\nb", "a") is not None
     assert output_mismatch("a", "a\nb") is not None
     assert output_mismatch("['S', 'h']", "['S', 'outside_box', 'h']") is not None
+
+
+def test_round_off_floor() -> None:
+    """Below the floor (1e-12) any number below it matches; at or above it, the usual rule."""
+    shown = "exactness 2.59e-14 (M 7.54e-16, b 2.59e-14), residual 0.0e+00"
+    assert output_mismatch(shown, "exactness 2.15e-14 (M 1.1e-17, b 2.15e-14), residual "
+                                  "3.3e-16") is None  # another CPU's kernels
+    assert output_mismatch(shown, "exactness 2.0e-12 (M 7.54e-16, b 2.59e-14), residual 0")
+    assert output_mismatch("exactness 2.59e-12", "exactness 2.15e-12")  # above: 1 %
+    assert output_mismatch("0 constant", "1 constant")  # integers stay exact

@@ -161,6 +161,10 @@ def test_cli_bad_out_is_one_line_exit_2(tmp_path, capsys, command):
     assert time.perf_counter() - t0 < 30  # no 60-s experiment ran
 
 
+#: Seconds a child study may take before the test gives up (each takes 1–20 s at a load of
+#: 4–7 on 2 cores: ≥ 30× that); the lock holder holds as long, and is killed when done.
+CHILD_TIMEOUT = 600
+
 HOLD_LOCK = """
 import sys, time
 from nfdi.study.files import FolderLock
@@ -179,14 +183,14 @@ def _python(*args: str, **kw) -> subprocess.Popen:
 def test_second_study_on_a_locked_folder_refuses_then_runs(tmp_path):
     """While another process holds the folder, ``nfdi compare`` exits 2 with a message and
     writes nothing; once it is free, the same command completes (exit 0, files load)."""
-    holder = _python("-c", HOLD_LOCK, str(tmp_path), "60")
+    holder = _python("-c", HOLD_LOCK, str(tmp_path), str(CHILD_TIMEOUT))
     try:
         assert holder.stdout.readline().strip() == "locked"
         argv = ["-m", "nfdi", "compare", "--out", str(tmp_path), "--experiment", "1",
                 "--controllers", "pd-g,ct-nominal", "--duration", "0.4", "--no-figures",
                 "--workers", "1"]
         second = _python(*argv)
-        _, err = second.communicate(timeout=120)
+        _, err = second.communicate(timeout=CHILD_TIMEOUT)
         assert second.returncode == 2
         assert "another study (pid" in err and str(tmp_path) in err
         assert not (tmp_path / "runs").exists()
@@ -194,7 +198,7 @@ def test_second_study_on_a_locked_folder_refuses_then_runs(tmp_path):
         holder.kill()
         holder.wait()
     third = _python(*argv)
-    third.communicate(timeout=120)
+    third.communicate(timeout=CHILD_TIMEOUT)
     assert third.returncode == 0
     for path in (tmp_path / "runs").glob("*.json"):
         assert json.loads(path.read_text())["status"] == "completed"
@@ -208,7 +212,7 @@ def test_two_concurrent_studies_never_corrupt_the_folder(tmp_path):
             "--controllers", "pd-g,ct-perturbed,dct-perturbed", "--seeds", "3",
             "--duration", "1", "--no-figures", "--workers", "1"]
     procs = [_python(*argv), _python(*argv)]
-    outs = [p.communicate(timeout=300) for p in procs]
+    outs = [p.communicate(timeout=CHILD_TIMEOUT) for p in procs]
     codes = sorted(p.returncode for p in procs)
     assert codes in ([0, 0], [0, 2])
     for p, (_, err) in zip(procs, outs, strict=True):
@@ -238,13 +242,13 @@ def _alive(pid: int) -> bool:
 
 @pytest.mark.skipif(not Path("/proc/self/task").exists(), reason="needs Linux /proc")
 def test_pool_workers_exit_when_the_study_is_killed(tmp_path):
-    """kill -9 of ``nfdi compare``: its pool workers are gone within a few seconds."""
+    """kill -9 of ``nfdi compare``: its pool workers are gone soon after (within 60 s)."""
     argv = ["-m", "nfdi", "compare", "--out", str(tmp_path), "--experiment", "1",
             "--controllers", "dnn-1ms,slotine-li-1ms", "--seeds", "1", "--no-figures",
             "--workers", "2"]
     study_proc = _python(*argv)
     try:
-        deadline = time.monotonic() + 120
+        deadline = time.monotonic() + CHILD_TIMEOUT
         workers: list[int] = []
         while len(workers) < 2 and time.monotonic() < deadline:
             time.sleep(0.3)
@@ -252,7 +256,7 @@ def test_pool_workers_exit_when_the_study_is_killed(tmp_path):
         assert len(workers) >= 2, "the pool did not start"
         study_proc.kill()
         study_proc.wait()
-        deadline = time.monotonic() + 10
+        deadline = time.monotonic() + 60  # ~1 s idle; a margin for a load of 4–7
         while any(_alive(w) for w in workers) and time.monotonic() < deadline:
             time.sleep(0.2)
         assert not any(_alive(w) for w in workers)
@@ -273,17 +277,17 @@ def test_sigint_mid_study_then_rerun_gives_the_uninterrupted_records(tmp_path):
 
     cut, full = tmp_path / "cut", tmp_path / "full"
     proc = _python(*SIGINT_STUDY, "--out", str(cut))
-    deadline = time.monotonic() + 120
+    deadline = time.monotonic() + CHILD_TIMEOUT
     while len(list((cut / "runs").glob("*.json"))) < 2 and time.monotonic() < deadline:
         time.sleep(0.05)
     proc.send_signal(signal.SIGINT)
-    proc.communicate(timeout=120)
+    proc.communicate(timeout=CHILD_TIMEOUT)
     done = len(list((cut / "runs").glob("*.json")))
     assert proc.returncode == 130 and 2 <= done < 10
     rerun = _python(*SIGINT_STUDY, "--out", str(cut))
     reference = _python(*SIGINT_STUDY, "--out", str(full))
     for p in (rerun, reference):
-        p.communicate(timeout=300)
+        p.communicate(timeout=CHILD_TIMEOUT)
         assert p.returncode == 0
     for path in sorted((full / "runs").glob("*.json")):
         mine = json.loads((cut / "runs" / path.name).read_text())

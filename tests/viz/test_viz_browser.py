@@ -1,13 +1,20 @@
-"""A real browser (headless Chromium, networking off) plays a two-link snapshot."""
+"""A real browser (headless Chromium, networking off) plays a two-link snapshot.
+
+The work is bounded so that a busy machine only makes the test slower, never fails it: two
+page loads (one browser each, over its DevTools pipe: tests/viz/headless_chromium.py), a
+400 × 300 window, and screenshots at virtual times counted from the page being ready — the
+animation has advanced by exactly the budgets asked for, whatever the load. Each step may
+take DEADLINE s (a page load takes 2–8 s at a load of 1–7 on 2 cores).
+"""
 
 from __future__ import annotations
 
 import os
 import shutil
-import subprocess
 
 import numpy as np
 import pytest
+from headless_chromium import HeadlessChromium
 
 from nfdi.viz.meshcat_html import snapshot
 
@@ -29,29 +36,30 @@ pytestmark = [
                        "under CI (env CI set) this test fails instead of skipping"),
 ]
 
-#: Headless WebGL through SwiftShader; every network path closed.
-FLAGS = (
-    "--headless", "--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
-    "--disable-background-networking", "--disable-component-update", "--disable-sync",
-    "--no-first-run", "--disable-quic", "--disable-extensions", "--disable-default-apps",
-    "--host-resolver-rules=MAP * ~NOTFOUND", "--proxy-server=127.0.0.1:9",
-    "--window-size=800,600", "--hide-scrollbars", "--enable-logging=stderr", "--v=0",
-)
+#: Seconds one browser step (launch, page load, a virtual-time budget, a screenshot) may take:
+#: ~40× a page load at a load of 7 on 2 cores.
+DEADLINE = 300.0
+#: Virtual times of the screenshots after the page is ready (ms): first, then this much later.
+FIRST_MS, LATER_MS = 300, 1200
 
 
-def _screenshot(url: str, out, budget_ms: int, profile) -> np.ndarray:
-    from PIL import Image
-
+def _two_screenshots(url: str, tmp_path, tag: str) -> tuple[np.ndarray, np.ndarray]:
+    """Screenshots at FIRST_MS and FIRST_MS + LATER_MS of virtual time after ``url`` is ready;
+    no uncaught error in the page's console."""
     if CHROMIUM is None:
         pytest.fail("CI is set but no Chromium is installed (apt-get install chromium)")
+    profile = tmp_path / f"profile-{tag}"
     profile.mkdir()
-    cmd = [CHROMIUM, *FLAGS, f"--user-data-dir={profile}", f"--virtual-time-budget={budget_ms}",
-           f"--screenshot={out}", url]
-    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=180, check=False)
-    assert out.exists(), f"chromium wrote no screenshot (exit {proc.returncode}):\n{proc.stderr}"
-    console = [ln for ln in proc.stderr.splitlines() if "CONSOLE" in ln or "Uncaught" in ln]
+    with HeadlessChromium(CHROMIUM, profile, tmp_path / f"{tag}.log", DEADLINE) as browser:
+        browser.open(url)
+        browser.advance(FIRST_MS)
+        first = browser.screenshot()
+        browser.advance(LATER_MS)
+        later = browser.screenshot()
+    console = [ln for ln in browser.log.read_text().splitlines()
+               if "CONSOLE" in ln or "Uncaught" in ln]
     assert not [ln for ln in console if "Uncaught" in ln or "Error:" in ln], "\n".join(console)
-    return np.asarray(Image.open(out).convert("RGB"), dtype=int)
+    return first, later
 
 
 def _coloured_pixels(img: np.ndarray) -> int:
@@ -65,16 +73,15 @@ def _changed(a: np.ndarray, b: np.ndarray) -> float:
 
 def test_snapshot_renders_and_plays_offline(two_link_run, tmp_path):
     """The canvas is drawn, the animation plays on load, and #t= pauses at a given time."""
-    info = snapshot(two_link_run, tmp_path / "run.html", fps=30)
+    info = snapshot(two_link_run, tmp_path / "run.html", fps=15)
     url = (tmp_path / "run.html").as_uri()
-    early = _screenshot(url, tmp_path / "early.png", 500, tmp_path / "p1")
-    late = _screenshot(url, tmp_path / "late.png", 2500, tmp_path / "p2")
-    assert _coloured_pixels(early) > 1500 and _coloured_pixels(late) > 1500
-    assert _changed(early, late) > 0.003, "the arm did not move between 0.5 s and 2.5 s"
+    early, late = _two_screenshots(url, tmp_path, "play")
+    # the links cover ~750–1000 of the 120 000 pixels (measured); a blank canvas has none
+    assert _coloured_pixels(early) > 300 and _coloured_pixels(late) > 300
+    assert _changed(early, late) > 0.003, "the arm did not move in 1.2 s of the animation"
 
-    seek = f"{url}#t={0.75 * info.duration:.2f}"
-    paused = _screenshot(seek, tmp_path / "paused.png", 500, tmp_path / "p3")
-    paused_later = _screenshot(seek, tmp_path / "paused2.png", 2500, tmp_path / "p4")
-    assert _coloured_pixels(paused) > 1500
+    paused, paused_later = _two_screenshots(f"{url}#t={0.75 * info.duration:.2f}", tmp_path,
+                                            "seek")
+    assert _coloured_pixels(paused) > 300
     assert _changed(paused, paused_later) < 0.001, "#t= should hold the pose still"
     assert _changed(paused, early) > 0.003

@@ -44,6 +44,7 @@ def test_win_tie_loss_follow_the_intervals():
     assert compare(_cell([], failed=2), _cell([], failed=1)) == "tie"
 
 
+@pytest.mark.roundoff  # re-timed = fresh extraction to 1e-12
 def test_arm_model_at_another_delta_equals_a_fresh_extraction():
     """ArmSetup re-times its one extraction for δ: rules and physical priors equal a fresh
     extraction (and fit) at δ, and the DNF accepts them."""

@@ -10,6 +10,8 @@ from nfdi.fuzzy import extract_sector_model
 from nfdi.sim import paper_experiment, simulate
 from nfdi.sim.metrics import compute_metrics
 
+pytestmark = pytest.mark.roundoff  # condition figures at rtol 1e-12
+
 
 @pytest.fixture(scope="module")
 def model(two_link):

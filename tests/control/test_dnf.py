@@ -14,6 +14,8 @@ from nfdi.control.gains import DNFGains
 from nfdi.errors import ModelMismatchError, ShapeError
 from nfdi.fuzzy import extract_sector_model
 
+pytestmark = pytest.mark.roundoff  # diagnostics against the law's algebra at 1e-10–1e-14
+
 DELTA = 0.02
 X0 = np.array([1.0, 1.0, -0.5, -2.0])  # [q1, q2, q̇1, q̇2] of docs/src/theory.md §8
 

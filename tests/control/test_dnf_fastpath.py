@@ -10,6 +10,8 @@ from nfdi.control.gains import DNFGains
 from nfdi.fuzzy import extract_sector_model
 from nfdi.fuzzy.rules import RuleBase
 
+pytestmark = pytest.mark.roundoff  # the hot path's one-z θ equals the batch's bit for bit
+
 DELTA = 0.02
 
 

@@ -10,6 +10,8 @@ from nfdi.control.dnf_reference import ReferenceDNF
 from nfdi.control.gains import DNFGains
 from nfdi.fuzzy import extract_sector_model
 
+pytestmark = pytest.mark.roundoff  # fast step = plain law to 1e-10 over a closed loop
+
 
 @pytest.fixture(scope="module")
 def models(two_link):

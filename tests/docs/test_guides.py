@@ -43,6 +43,7 @@ def _run(page: Path, cwd: Path, timeout: float) -> list[dict]:
 
 
 @pytest.mark.slow
+@pytest.mark.roundoff  # the pages show round-off-level numbers (the floor rule)
 @pytest.mark.parametrize("name", sorted(GUIDES))
 def test_guide_runs_and_prints_what_it_shows(name: str, tmp_path: Path) -> None:
     """Every runnable block runs; each shown output is what its block printed."""

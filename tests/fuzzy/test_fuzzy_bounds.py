@@ -13,6 +13,8 @@ from nfdi.fuzzy._terms import entry_value_and_gradient
 from nfdi.fuzzy.bounds import velocity_extremes
 from nfdi.fuzzy.premises import EntryPremises
 
+pytestmark = pytest.mark.roundoff  # streamed = unchunked extremes bit for bit (stacked matmul)
+
 
 def test_velocity_extremes_equal_corner_enumeration():
     """Σ_k max/min(w_k v_lo, w_k v_hi) equals the max/min over all 2^n velocity corners."""

@@ -16,6 +16,8 @@ from nfdi.fuzzy import StateBox, extract_sector_model
 from nfdi.fuzzy import bounds as bounds_module
 from nfdi.fuzzy.fitting import group_scales
 
+pytestmark = pytest.mark.roundoff  # round-off entries judged against the arm's scale
+
 
 def test_its_coriolis_is_round_off(constant_arm):
     """The premise of these tests: C and the Coriolis basis are ≈ 0, not exactly 0, and far

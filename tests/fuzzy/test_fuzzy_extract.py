@@ -8,6 +8,8 @@ import pytest
 from nfdi.errors import ConfigError, ExtractionError, ModelMismatchError, ShapeError
 from nfdi.fuzzy import StateBox, extract_sector_model
 
+pytestmark = pytest.mark.roundoff  # QR rank decisions and certificates at round-off
+
 TOL = 1e-9
 
 

@@ -8,6 +8,8 @@ import pytest
 from nfdi.errors import ConfigError, ExtractionError
 from nfdi.fuzzy.premises import EntryPremises, PaperPremises, parse_entry
 
+pytestmark = pytest.mark.roundoff  # batch (np.cos) = one-state (math.cos) premises to 1e-15
+
 
 def test_entry_premises_equal_robot_terms(ur5):
     """Entry premises are the entries of Robot.inertia/coriolis/gravity (independent path)."""

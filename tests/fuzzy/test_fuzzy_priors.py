@@ -63,29 +63,37 @@ def test_physical_priors_panda_report_residual(panda_model):
         assert res[grp] <= np.linalg.norm(Yg - nominal[grp]) / norm
 
 
-def _indefinite_fraction_by_cholesky(model, priors, samples, seed=0):
-    """The fraction of box states where Σ θ_i M_i^0 (blended rule by rule) has no Cholesky
-    factor, i.e. its symmetric part is not positive definite."""
+def _indefinite_count_by_cholesky(model, priors, samples, seed=0):
+    """(count, borderline): box states where Σ θ_i M_i^0 (blended rule by rule) has no
+    Cholesky factor, i.e. its symmetric part is not positive definite; and states whose
+    λ_min is within round-off of 0 (|λ_min| ≤ 1e-12 ‖M‖), which either test may call
+    either way."""
     X = model.box.sample(samples, seed=seed)
-    count = 0
+    count = borderline = 0
     for x in X:
         theta = model.firing_strengths(x)
         M = sum(t * Mi for t, Mi in zip(theta, priors.M, strict=True))
+        sym = 0.5 * (M + M.T)
+        lam = np.linalg.eigvalsh(sym)
+        borderline += abs(lam[0]) <= 1e-12 * np.abs(lam).max()
         try:
-            np.linalg.cholesky(0.5 * (M + M.T))
+            np.linalg.cholesky(sym)
         except np.linalg.LinAlgError:
             count += 1
-    return count / samples
+    return count, borderline
 
 
+@pytest.mark.roundoff  # two computations classify the same matrices
 def test_indefinite_fraction(two_link_model, panda_model):
     """Exact priors are never indefinite, negated ones always; on Panda's rule priors the
-    fraction equals a rule-by-rule blend tested with Cholesky factorizations."""
+    fraction equals a rule-by-rule blend tested with Cholesky factorizations, up to the
+    states at round-off from singular (none, on this seed)."""
     assert indefinite_fraction(two_link_model, two_link_model.exact_priors(), 500) == 0.0
     exact = panda_model.exact_priors()
     assert indefinite_fraction(panda_model, exact, 300) == 0.0
     negated = exact.with_consequents(-exact.M, exact.A, exact.b)
     assert indefinite_fraction(panda_model, negated, 50) == 1.0
     rule = panda_model.rule_priors(0.5, 0)
-    assert indefinite_fraction(panda_model, rule, 300) == _indefinite_fraction_by_cholesky(
-        panda_model, rule, 300)
+    count, borderline = _indefinite_count_by_cholesky(panda_model, rule, 300)
+    assert 0 < count < 300  # the comparison means something: some states are indefinite
+    assert abs(round(300 * indefinite_fraction(panda_model, rule, 300)) - count) <= borderline

@@ -8,6 +8,8 @@ import pytest
 from nfdi.errors import ConfigError, ShapeError
 from nfdi.fuzzy.rules import RuleBase, vertex_matrix
 
+pytestmark = pytest.mark.roundoff  # memberships exact at the bounds; one-z path = batch to 1e-15
+
 
 @pytest.fixture(params=["two_link_model", "two_link_additive", "panda_model"])
 def rules(request):

@@ -20,7 +20,8 @@ from nfdi.sim.batch import BatchedRK4, WorldConventionPlant
 from nfdi.sim.pinocchio_plant import rk4
 from nfdi.study import ArmSetup
 
-pytestmark = pytest.mark.filterwarnings("ignore:DNFController.step")
+pytestmark = [pytest.mark.filterwarnings("ignore:DNFController.step"),
+              pytest.mark.roundoff]  # batched = simulate bit for bit, or to 1e-9
 
 
 @pytest.fixture(scope="module")

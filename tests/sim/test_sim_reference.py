@@ -13,6 +13,8 @@ from nfdi.sim.reference import (
     reference_from_dict,
 )
 
+pytestmark = pytest.mark.roundoff  # references to 1e-13–1e-15 of closed forms (np.sin/cos)
+
 
 def test_paper_reference_matches_the_papers_formulas():
     """PaperReference: q1d = 0.5(sin t + sin 2t), q2d = 0.5(cos 3t + cos 4t), and derivatives."""

@@ -10,6 +10,8 @@ import pytest
 from nfdi.errors import ConfigError
 from nfdi.study.paper import run_paper_experiment
 
+pytestmark = pytest.mark.roundoff  # three digits of RMS after 60-s closed loops (golden)
+
 #: ``nfdi reproduce``'s last-10-s RMS tracking error [rad] (joint 1, joint 2), to 3 digits,
 #: with its defaults (seed 0, the paper's premises, DNFGains.tuned(), unsaturated).
 GOLDEN_LAST_10S_RMS = {1: (1.34e-3, 1.06e-3), 2: (9.53e-4, 6.89e-4)}

@@ -78,7 +78,8 @@ __all__ = ["DIAGNOSTIC_KEYS", "LAW_VERSION", "DNFController", "regressor_vector"
 #: Version of this law: bump it when a change can alter a run (the equations, a default, the
 #: numerics, what it records); saved runs of another version are re-run on resume.
 #: tests/test_law_versions.py fails when this module's sources change and it does not.
-LAW_VERSION = 1
+#: 2: memberships by a true division (exact at the premise bounds), round-off floors.
+LAW_VERSION = 2
 
 _NEXT_SET = (1, 2, 0)  # the step buffer set after set i
 _add_reduce = np.add.reduce

@@ -48,7 +48,7 @@ def one(duration: float, every: int) -> dict:
     from nfdi.fuzzy import extract_sector_model
     from nfdi.robot import Robot
     from nfdi.sim import Scenario, SinusoidReference, simulate
-    from nfdi.sim.metrics import compute_metrics
+    from nfdi.sim.metrics import metrics_record
 
     delta = 0.001
     robot = Robot.from_example("panda")
@@ -64,7 +64,7 @@ def one(duration: float, every: int) -> dict:
     t0 = time.perf_counter()
     result = simulate(robot, ctrl, scenario, progress=False)
     wall = time.perf_counter() - t0
-    metrics = compute_metrics(result)
+    metrics = metrics_record(result)
     return {"duration": duration, "record_every": every, "steps": scenario.n_steps,
             "recorded_rows": result.n_steps, "wall_s": wall,
             "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,

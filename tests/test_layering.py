@@ -6,6 +6,10 @@ robot → fuzzy → control → sim → viz → study → bench → cli; the pac
 imports, so it sits with the robot package. The benchmark suite's former modules in the study
 layer (:data:`MOVED`) are deprecated aliases of their new home one layer up: the one upward
 import each of them makes is that alias.
+
+One more upward import is allowed, by name (:data:`CALL_TIME_UPWARD`): ``Result.plot`` (sim)
+calls the figures (viz), importing them inside the method — never at module level, so
+``import nfdi.sim`` loads neither ``nfdi.viz`` nor matplotlib (checked below).
 """
 
 from __future__ import annotations
@@ -29,6 +33,12 @@ MOVED = {
 }
 
 
+#: (module, imported module) pairs allowed upward, inside a function only, and why.
+CALL_TIME_UPWARD = {
+    ("nfdi.sim.result", "nfdi.viz.compare"): "Result.plot() draws the run with nfdi.viz",
+}
+
+
 def _layer(module: str) -> int:
     parts = module.split(".")[1:]
     if len(parts) >= 2 and parts[0] == "robot" and parts[1] == "urdf":
@@ -38,15 +48,19 @@ def _layer(module: str) -> int:
     return LAYERS[top]
 
 
-def _imports(path: Path) -> list[str]:
+def _imports(path: Path) -> list[tuple[str, bool]]:
+    """(imported nfdi module, whether the import runs at module load) of every import."""
     tree = ast.parse(path.read_text())
+    in_function = {id(node) for fn in ast.walk(tree)
+                   if isinstance(fn, (ast.FunctionDef, ast.AsyncFunctionDef))
+                   for node in ast.walk(fn)}
     found = []
     for node in ast.walk(tree):
         if isinstance(node, ast.Import):
-            found += [a.name for a in node.names]
+            found += [(a.name, id(node) not in in_function) for a in node.names]
         elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
-            found.append(node.module)
-    return [m for m in found if m == "nfdi" or m.startswith("nfdi.")]
+            found.append((node.module, id(node) not in in_function))
+    return [(m, top) for m, top in found if m == "nfdi" or m.startswith("nfdi.")]
 
 
 def test_every_module_imports_downward():
@@ -60,7 +74,10 @@ def test_every_module_imports_downward():
             continue  # the root's lazy re-exports (PEP 562) are strings, not imports
         own = _layer(module)
         bad += [f"{module} (layer {own}) imports {m} (layer {_layer(m)})"
-                for m in _imports(path) if _layer(m) > own and m not in MOVED.get(module, ())]
+                + (" at module level" if top else "")
+                for m, top in _imports(path)
+                if _layer(m) > own and m not in MOVED.get(module, ())
+                and (top or (module, m) not in CALL_TIME_UPWARD)]
     assert bad == []
 
 
@@ -69,6 +86,15 @@ def test_bench_sits_between_study_and_cli():
     assert LAYERS["study"] < LAYERS["bench"] < LAYERS["cli"]
     assert _layer("nfdi.bench.suite") == LAYERS["bench"]
     assert all(_layer(old) == LAYERS["study"] for old in MOVED)
+
+
+def test_allowed_upward_imports_exist_and_stay_in_functions():
+    """Each CALL_TIME_UPWARD entry is a real import inside a function (the list stays short)."""
+    for (module, target), why in CALL_TIME_UPWARD.items():
+        path = ROOT / Path(*module.split(".")).with_suffix(".py")
+        imports = _imports(path)
+        assert (target, False) in imports, f"{module} no longer imports {target} ({why})"
+        assert (target, True) not in imports, f"{module} imports {target} at module level"
 
 
 def test_import_nfdi_sim_loads_neither_study_nor_matplotlib():

@@ -6,7 +6,8 @@ t = 0, plus the variant that switches at t = 30 s), unsaturated as in the paper,
 saturated variants (torque clipped at the URDF's 1000 N·m). Writes into ``--out``:
 
 - ``<run>.npz`` — each Result (``nfdi snapshot <run>.npz`` replays it in a browser);
-- ``metrics.json`` — :func:`nfdi.sim.metrics.compute_metrics` of every run;
+- ``metrics.json`` — every run's metrics, :func:`nfdi.sim.metrics.metrics_record` (the JSON
+  form of ``result.metrics()``);
 - ``fig1_exp1_first40``, ``fig2_exp1_last10``, ``fig3_exp2_first40``, ``fig4_exp2_last10``
   (PNG and PDF) — the layout of the paper's Figs. 1–4 (disturbance shaded, the first 40 s
   with a zoomed column); with ``--with-dnn`` DNF and the paper's DNN baseline (Ge–Lee–Harris,
@@ -37,10 +38,14 @@ RUNS: tuple[tuple[str, int, str, bool], ...] = (
     ("exp2_saturated", 2, "payload_from_start", True),
 )
 
-FIGURES = (("fig1_exp1_first40", "exp1", "first40", "Experiment 1, first 40 s"),
-           ("fig2_exp1_last10", "exp1", "last10", "Experiment 1, last 10 s"),
-           ("fig3_exp2_first40", "exp2", "first40", "Experiment 2, first 40 s"),
-           ("fig4_exp2_last10", "exp2", "last10", "Experiment 2, last 10 s"))
+FIGURES = (("fig1_exp1_first40", "exp1", "first40",
+            "Fig. 1 — two_link, experiment 1: tracking errors, first 40 s"),
+           ("fig2_exp1_last10", "exp1", "last10",
+            "Fig. 2 — two_link, experiment 1: tracking errors, last 10 s"),
+           ("fig3_exp2_first40", "exp2", "first40",
+            "Fig. 3 — two_link, experiment 2 (m₂ 6.25 → 10.25 kg): tracking errors, first 40 s"),
+           ("fig4_exp2_last10", "exp2", "last10",
+            "Fig. 4 — two_link, experiment 2 (m₂ 6.25 → 10.25 kg): tracking errors, last 10 s"))
 
 
 def runs_for(experiment: str) -> tuple[tuple[str, int, str, bool], ...]:
@@ -122,6 +127,7 @@ def _dnn_runs(results: dict[str, Any], out: Path) -> dict[str, Any]:
 def _write_figures(results: dict[str, Any], dnn: dict[str, Any], out: Path) -> None:
     """Figs. 1–4 (DNF, and the DNN at 1 ms when run) and the DNF diagnostics figures."""
     from nfdi.viz import plots
+    from nfdi.viz.diagnostics import diagnostics_figure
 
     for stem, run_name, window, title in FIGURES:
         if run_name in results:
@@ -131,7 +137,7 @@ def _write_figures(results: dict[str, Any], dnn: dict[str, Any], out: Path) -> N
             plots.save_figure(plots.paper_figure(runs, window, title=title), out / stem)
     for run_name in ("exp1", "exp2"):
         if run_name in results and results[run_name].n_steps:
-            plots.save_figure(plots.diagnostics_figure(results[run_name]),
+            plots.save_figure(diagnostics_figure(results[run_name]),
                               out / f"diagnostics_{run_name}")
 
 

@@ -155,10 +155,11 @@ def _static_conditions(controller: Any, scenario: Any) -> Any:
 
 def write_diagnostics_figure(result: Any, stem: Any) -> None:
     """The DNF diagnostics figure (‖Ŵ‖, p, h, torque split) when the run has them."""
-    from nfdi.viz.plots import DIAGNOSTIC_PANELS, diagnostics_figure, save_figure
+    from nfdi.viz.diagnostics import DIAGNOSTIC_PANELS
+    from nfdi.viz.plots import save_figure
 
     if any(key in result.diagnostics for key, _ in DIAGNOSTIC_PANELS) and result.n_steps:
-        save_figure(diagnostics_figure(result), stem)
+        save_figure(result.plot("diagnostics"), stem)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -202,12 +203,11 @@ def run(args: argparse.Namespace) -> int:
         metrics["conditions_static"] = static.to_dict()
     atomic_save(out / "result.npz", result.save)
     atomic_write_text(out / "metrics.json", json.dumps(metrics, indent=1, default=float))
-    if not args.no_figures:
-        from nfdi.viz.plots import paper_figure, save_figure, torque_figure
+    if not args.no_figures:  # titled with arm, controller, δ; a diverged run marked where
+        from nfdi.viz.plots import save_figure
 
-        for stem, fig in (("errors", paper_figure(result, "all")),
-                          ("torques", torque_figure(result))):
-            save_figure(fig, out / stem)
+        for stem, kind in (("errors", "errors"), ("torques", "torques")):
+            save_figure(result.plot(kind), out / stem)
         write_diagnostics_figure(result, out / "diagnostics")
     if args.html:
         from nfdi.cli.snapshot import write_html

@@ -1,7 +1,10 @@
 """Numbers from a :class:`~nfdi.sim.result.Result`: tracking, recovery, effort, compute time.
 
-Everything returned is JSON-serialisable (floats, lists, None); a quantity that does not exist
-(an empty window, a recovery that never happens) is ``None``.
+One API: :func:`compute_metrics` (and ``result.metrics()``, the same) returns a typed
+:class:`~nfdi.sim.run_metrics.Metrics` with named fields (per-joint arrays, NaN where a figure
+does not exist); :func:`metrics_record` is its JSON form (``Metrics.to_dict()``, what run
+records and ``metrics.json`` files store): floats, lists, and ``None`` where a quantity does
+not exist (an empty window, a recovery that never happens).
 
 Windows (closed intervals [t0, t1] of controller instants, clipped to the recorded run, so a
 diverged run gives shorter or missing windows):
@@ -12,7 +15,7 @@ diverged run gives shorter or missing windows):
   disturbance start or T] (i = 0), ``disturbance_{i}`` / ``after_disturbance_{i}`` (i ≥ 1).
 
 Tracking error is e = q − q_d per joint (rad). Non-finite figures (a diverged run's last
-state) are reported as ``None`` so that the output is strict JSON.
+state) are reported as ``None`` (NaN in Metrics) so that the record is strict JSON.
 """
 
 from __future__ import annotations
@@ -24,6 +27,7 @@ import numpy as np
 from nfdi._checks import jsonable
 from nfdi.control.conditions import summarize_margins
 from nfdi.errors import ConfigError, ShapeError
+from nfdi.sim.run_metrics import Metrics
 
 if TYPE_CHECKING:  # Result.metrics() imports this module: annotations only
     from nfdi.sim.result import Result
@@ -34,6 +38,7 @@ __all__ = [
     "RECOVERY_FACTOR",
     "RECOVERY_WINDOW",
     "compute_metrics",
+    "metrics_record",
     "moving_rms",
     "one_step_prediction_error",
     "recovery_time",
@@ -148,8 +153,31 @@ def settling_time(t: np.ndarray, e: np.ndarray, threshold: float, until: float) 
 
 
 def compute_metrics(result: Result, scenario: Scenario | None = None, *,
-                    windows: dict[str, tuple[float, float]] | None = None) -> dict[str, Any]:
-    """Tracking, recovery, effort, chattering and compute-time figures of a run.
+                    windows: dict[str, tuple[float, float]] | None = None) -> Metrics:
+    """Tracking, recovery, effort, chattering and compute-time figures of a run, typed.
+
+    ``result.metrics(scenario)`` is the same call. The fields are those of
+    :func:`metrics_record` (its JSON form, ``.to_dict()``), by name:
+
+        m = compute_metrics(result, scenario)
+        m.window("last_10s").rms     # (n,) RMS error per joint over the last 10 s [rad]
+        m.recovery_time              # (n,) s after the first disturbance, NaN: not recovered
+
+    Args:
+        result: the run.
+        scenario: its scenario (for the disturbance windows); default: rebuilt from
+            ``result.meta["scenario"]`` (only its disturbances are read).
+        windows: more windows {name: (t0, t1)} (s).
+
+    Returns:
+        A :class:`~nfdi.sim.run_metrics.Metrics`.
+    """
+    return Metrics.from_dict(metrics_record(result, scenario, windows=windows))
+
+
+def metrics_record(result: Result, scenario: Scenario | None = None, *,
+                   windows: dict[str, tuple[float, float]] | None = None) -> dict[str, Any]:
+    """The JSON form of :func:`compute_metrics` (what run records and metrics.json store).
 
     Args:
         result: the run.

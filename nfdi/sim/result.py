@@ -27,13 +27,18 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from nfdi._archive import read_archive, write_archive
 from nfdi._checks import jsonable
 from nfdi.errors import SerializationError, ShapeError
+
+if TYPE_CHECKING:  # annotations only: nfdi.sim loads neither matplotlib nor the metrics
+    from matplotlib.figure import Figure
+
+    from nfdi.sim.run_metrics import Metrics
 
 __all__ = ["RESULT_FORMAT", "RESULT_SCHEMA_VERSION", "Result", "jsonable", "record_bytes"]
 
@@ -127,17 +132,35 @@ class Result:
         return self.q - self.q_d
 
     def metrics(self, scenario: Any = None, *,
-                windows: dict[str, tuple[float, float]] | None = None) -> Any:
-        """The run's :class:`~nfdi.sim.run_metrics.Metrics` (typed; ``.to_dict()`` for JSON).
+                windows: dict[str, tuple[float, float]] | None = None) -> Metrics:
+        """The run's numbers as a typed :class:`~nfdi.sim.run_metrics.Metrics`.
+
+        The same object as :func:`nfdi.sim.metrics.compute_metrics` (``m.rms``,
+        ``m.window("last_10s").rms``, ``m.recovery_time``, …; ``m.to_dict()`` for JSON).
 
         Args:
             scenario: the run's Scenario (default: its disturbances from ``meta``).
             windows: more windows {name: (t0, t1)} (s) besides the standard ones.
         """
         from nfdi.sim.metrics import compute_metrics
-        from nfdi.sim.run_metrics import Metrics
 
-        return Metrics.from_dict(compute_metrics(self, scenario, windows=windows))
+        return compute_metrics(self, scenario, windows=windows)
+
+    def plot(self, kind: str = "errors", **options: Any) -> Figure:
+        """The run's figure: tracking errors (default), ``"positions"``, ``"torques"`` (with
+        the effort limits) or ``"diagnostics"`` (DNF runs).
+
+        The window follows the run's length, the title names arm, controller and δ, and a
+        diverged run is marked where it diverged (:func:`nfdi.viz.plot`; ``options`` are the
+        figure function's keywords: ``window``, ``title``, ``zoom``, ...). Needs matplotlib,
+        imported on the first call only (``import nfdi.sim`` stays free of it).
+
+        Returns:
+            A ``matplotlib.figure.Figure`` (``fig.savefig("errors.png")``).
+        """
+        from nfdi.viz.compare import plot  # the layer above sim: imported on call only
+
+        return plot(self, kind, **options)
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, Result):

@@ -1,12 +1,13 @@
-"""The metrics of one run as a typed object: ``result.metrics()``.
+"""The metrics of one run as a typed object: ``result.metrics()`` / ``compute_metrics(...)``.
 
     m = result.metrics()
     m.rms                      # whole-run RMS tracking error per joint (rad), an array
     m.window("last_10s").rms   # a window's RMS per joint
-    m.to_dict()                # the JSON form of :func:`nfdi.sim.metrics.compute_metrics`
+    m.to_dict()                # the JSON form, :func:`nfdi.sim.metrics.metrics_record`
 
 Per-joint figures are (n,) float arrays, NaN where a figure does not exist (a joint that never
-settled or never recovered, an empty window).
+settled or never recovered, an empty window); ``print(m)`` shows NaN as ``—``. Metrics is not
+subscriptable: ``m["rms"]`` raises a TypeError naming the field to use.
 """
 
 from __future__ import annotations
@@ -27,6 +28,10 @@ def _per_joint(values: Any, n: int) -> np.ndarray:
     if values is None:
         return np.full(n, np.nan)
     return np.array([np.nan if v is None else float(v) for v in values], dtype=float)
+
+
+def _number(value: Any) -> float:
+    return np.nan if value is None else float(value)
 
 
 @dataclass(frozen=True)
@@ -64,8 +69,11 @@ class Metrics:
         chattering: mean |u(k+1) − u(k)| over the last 10 s (N·m per step).
         saturation_fraction: share of steps where saturation clipped u.
         step_time_median: median seconds per controller step.
+        step_time_p99: 99th percentile of the seconds per controller step.
         dnf_state: the DNF state's own error q̂ − q_d in the same windows (DNF runs; else
             None).
+        conditions: the learning conditions' fractions and worst margins (runs with
+            ``diagnostics="full"``; else None), :func:`nfdi.control.conditions.summarize_margins`.
     """
 
     status: str | None
@@ -79,12 +87,14 @@ class Metrics:
     chattering: np.ndarray
     saturation_fraction: float
     step_time_median: float
+    step_time_p99: float = np.nan
     dnf_state: dict[str, WindowStats] | None = None
+    conditions: dict[str, Any] | None = None
     _raw: dict[str, Any] = field(repr=False, compare=False, default_factory=dict)
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> Metrics:
-        """From the JSON dict of :func:`~nfdi.sim.metrics.compute_metrics` (or a record)."""
+        """From the JSON dict of :func:`~nfdi.sim.metrics.metrics_record` (or a run record)."""
         n = len(data["windows"]["all"]["rms"] or data.get("torque", {}).get("rms") or [])
 
         def stats(spans: dict[str, Any]) -> dict[str, WindowStats]:
@@ -99,7 +109,7 @@ class Metrics:
                                        _per_joint(d["recovery_time"], n))
                       for d in data.get("disturbances", []))
         torque, chat = data.get("torque", {}), data.get("chattering", {})
-        sat, step = data.get("saturation_fraction"), data.get("step_time", {}).get("median")
+        sat, steps = data.get("saturation_fraction"), data.get("step_time") or {}
         return cls(
             status=data.get("status"), duration=float(data["duration"]), windows=windows,
             settling_time=_per_joint(data.get("settling", {}).get("time"), n),
@@ -107,12 +117,13 @@ class Metrics:
             disturbances=dists, torque_rms=_per_joint(torque.get("rms"), n),
             torque_peak=_per_joint(torque.get("peak"), n),
             chattering=_per_joint(chat.get("last_10s"), n),
-            saturation_fraction=np.nan if sat is None else float(sat),
-            step_time_median=np.nan if step is None else float(step),
-            dnf_state=dnf_state, _raw=copy.deepcopy(data))
+            saturation_fraction=_number(sat),
+            step_time_median=_number(steps.get("median")),
+            step_time_p99=_number(steps.get("p99")), dnf_state=dnf_state,
+            conditions=copy.deepcopy(data.get("conditions")), _raw=copy.deepcopy(data))
 
     def to_dict(self) -> dict[str, Any]:
-        """The JSON dict (the format of :func:`~nfdi.sim.metrics.compute_metrics`)."""
+        """The JSON dict (the format of :func:`~nfdi.sim.metrics.metrics_record`)."""
         return copy.deepcopy(self._raw)
 
     @property
@@ -144,9 +155,29 @@ class Metrics:
         return self.disturbances[0].recovery_time if self.disturbances else np.full(self.n,
                                                                                     np.nan)
 
+    def __eq__(self, other: object) -> bool:
+        """Equal when their JSON forms are (the typed fields derive from it)."""
+        if not isinstance(other, Metrics):
+            return NotImplemented
+        return self._raw == other._raw
+
+    __hash__ = None  # type: ignore[assignment]
+
+    def __getitem__(self, key: Any) -> Any:
+        """Not a dict: the TypeError names the typed field (or ``to_dict()``) to use."""
+        fields = {"rms": "m.rms", "max": "m.max_error", "windows": "m.window(name).rms",
+                  "disturbances": "m.recovery_time / m.disturbances",
+                  "torque": "m.torque_rms / m.torque_peak", "settling": "m.settling_time",
+                  "step_time": "m.step_time_median", "chattering": "m.chattering",
+                  "saturation_fraction": "m.saturation_fraction", "status": "m.status"}
+        hint = (fields.get(key) if isinstance(key, str) else None) or "its named fields"
+        raise TypeError(f"Metrics is typed, not a dict: use {hint} instead of m[{key!r}] "
+                        "(per-joint arrays, NaN where a figure does not exist), or "
+                        "m.to_dict() for the JSON dict")
+
     def __str__(self) -> str:
         def fmt(a: np.ndarray) -> str:
-            return "[" + ", ".join(f"{v:.3g}" for v in a) + "]"
+            return "[" + ", ".join("—" if v != v else f"{v:.3g}" for v in a) + "]"
 
         lines = [f"Metrics: {self.status}, {self.duration:g} s, {self.n} joints",
                  f"  RMS error [rad]   {fmt(self.rms)}",

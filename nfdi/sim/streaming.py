@@ -2,7 +2,7 @@
 
 :class:`StreamingMetrics` sees every controller step of a run (t_k, e_k = q_k − q_d(k), u_k,
 saturation, step time, the DNF state's error) and produces the same dict as
-:func:`nfdi.sim.metrics.compute_metrics` on the full recording, without keeping the run:
+:func:`nfdi.sim.metrics.metrics_record` on the full recording, without keeping the run:
 window sums (RMS, max) accumulate as the samples arrive; the last 10 s (``last_10s``
 windows, chattering over the last 10 s) come from a ring buffer of that length; recovery
 times from a trailing 1-s buffer of e² after each disturbance; the step time is kept whole
@@ -86,7 +86,7 @@ class _Recovery:
 
 
 class StreamingMetrics:
-    """compute_metrics' figures of a run, fed one controller step at a time.
+    """metrics_record's figures of a run, fed one controller step at a time.
 
     Args:
         n: joints.
@@ -161,7 +161,7 @@ class StreamingMetrics:
         self.tail.append((t, e, u.copy(), e_hat))
 
     def result(self, status: str | None) -> dict[str, Any]:
-        """The metrics dict (as :func:`nfdi.sim.metrics.compute_metrics`)."""
+        """The metrics dict (as :func:`nfdi.sim.metrics.metrics_record`)."""
         t_end, t0 = self.t_last, self.t_first or 0.0
         spans = _windows(t_end, self.disturbances)
         windows = {name: self.err[name].stats(t0, t_end) for name in self.err}

@@ -15,7 +15,7 @@ from typing import Any
 
 from nfdi.errors import ConfigError, InvalidChoiceError
 from nfdi.sim.closed_loop import simulate
-from nfdi.sim.metrics import compute_metrics, one_step_prediction_error
+from nfdi.sim.metrics import metrics_record, one_step_prediction_error
 from nfdi.sim.result import Result
 
 __all__ = ["PAYLOAD_SWITCH_TIME", "VARIANTS", "run_paper_experiment"]
@@ -51,7 +51,8 @@ def run_paper_experiment(
         progress: tqdm bar (``None``: when stderr is a terminal).
 
     Returns:
-        (result, metrics): metrics is :func:`~nfdi.sim.metrics.compute_metrics` plus
+        (result, metrics): metrics is :func:`~nfdi.sim.metrics.metrics_record` (the JSON form of
+        ``result.metrics()``) plus
         ``"prediction_error"`` (:func:`~nfdi.sim.metrics.one_step_prediction_error` against
         the controller's nominal robot).
 
@@ -72,6 +73,6 @@ def run_paper_experiment(
     options = {} if gains is None else {"gains": gains}
     controller = arm.controller("dnf", seed=seed, scenario=scenario, **options)
     result = simulate(arm.robot, controller, scenario, progress=progress)
-    metrics = compute_metrics(result, scenario)
+    metrics = metrics_record(result, scenario)
     metrics["prediction_error"] = one_step_prediction_error(result, arm.model.robot)
     return result, metrics

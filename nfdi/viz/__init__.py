@@ -1,8 +1,11 @@
-"""Seeing runs: offline 3-D HTML snapshots (meshcat) and the paper's figures (matplotlib).
+"""Seeing runs: figures (matplotlib) and offline 3-D HTML snapshots (meshcat).
 
-- :func:`snapshot` — one self-contained HTML file replaying a Result (no server, no network);
+- :func:`plot` (also ``Result.plot()``) and :func:`compare` — the figure of one run or of
+  several overlaid: tracking errors, positions, torques with their limits, DNF diagnostics;
 - :func:`paper_figure`, :func:`torque_figure`, :func:`diagnostics_figure`,
-  :func:`comparison_figure` — matplotlib Figures of Results; :func:`save_figure` writes them.
+  :func:`comparison_figure` — the figure functions behind them; :func:`save_figure` writes
+  PNG and PDF; :mod:`nfdi.viz.style` — the one style every figure uses;
+- :func:`snapshot` — one self-contained HTML file replaying a Result (no server, no network).
 """
 
 from __future__ import annotations
@@ -14,20 +17,20 @@ with warnings.catch_warnings():
     warnings.filterwarnings("ignore", category=DeprecationWarning, module="meshcat")
     import meshcat  # noqa: F401
 
+from nfdi.viz.compare import compare, plot
+from nfdi.viz.diagnostics import diagnostics_figure
 from nfdi.viz.meshcat_html import Snapshot, robot_from_result, snapshot, snapshot_html
-from nfdi.viz.plots import (
-    comparison_figure,
-    diagnostics_figure,
-    paper_figure,
-    save_figure,
-    torque_figure,
-)
+from nfdi.viz.plots import comparison_figure, paper_figure, save_figure, torque_figure
+from nfdi.viz.style import controller_style
 
 __all__ = [
     "Snapshot",
+    "compare",
     "comparison_figure",
+    "controller_style",
     "diagnostics_figure",
     "paper_figure",
+    "plot",
     "robot_from_result",
     "save_figure",
     "snapshot",

@@ -8,7 +8,7 @@ import pytest
 from nfdi.control import DNFController, DNFGains
 from nfdi.fuzzy import extract_sector_model
 from nfdi.sim import paper_experiment, simulate
-from nfdi.sim.metrics import compute_metrics
+from nfdi.sim.metrics import metrics_record
 
 pytestmark = pytest.mark.roundoff  # condition figures at rtol 1e-12
 
@@ -65,11 +65,11 @@ def test_full_diagnostics_margins_and_metrics(two_link, model):
     m_inv = 0.02 * np.linalg.inv(two_link.inertia(full.q[k]))
     eta_r = ctrl.resolved.eta * ctrl.resolved.r
     np.testing.assert_allclose(d["lr_factor"][k], eta_r * y2 / (1 + y2) * np.diag(m_inv))
-    cond = compute_metrics(full, sc)["conditions"]
+    cond = metrics_record(full, sc)["conditions"]
     f_max = d["lr_factor"].max(axis=1)
     assert cond["step_size_per_joint"]["fraction_held"] == pytest.approx(np.mean(f_max < 1))
     assert cond["step_size_per_joint"]["worst_margin"] == pytest.approx(1 - f_max.max())
-    assert "conditions" not in compute_metrics(basic, sc)
+    assert "conditions" not in metrics_record(basic, sc)
 
 
 def test_full_diagnostics_weight_rows(two_link, model):

@@ -12,6 +12,7 @@ from nfdi import Robot
 from nfdi.sim import Disturbance, Result, Scenario, simulate
 from nfdi.sim.metrics import (
     compute_metrics,
+    metrics_record,
     moving_rms,
     one_step_prediction_error,
     recovery_time,
@@ -83,7 +84,7 @@ def test_recovery_never_happens_gives_none():
     assert recovery_time(t, e, 0.0, 5.0) == [None]  # no baseline before t = 0
 
 
-def test_compute_metrics_on_synthetic_signals():
+def test_metrics_record_on_synthetic_signals():
     """Torque RMS/peak, chattering, step-time percentiles and windows take known values."""
     K = 3000
     e = np.full((K + 1, 2), 1e-3)
@@ -93,7 +94,7 @@ def test_compute_metrics_on_synthetic_signals():
     step_time = np.arange(1, K + 1) * 1e-6
     res, sc = synthetic(e, u=u, step_time=step_time,
                         disturbances=(Disturbance(20.0, 25.0, (1.0, 1.0)),))
-    m = compute_metrics(res, sc)
+    m = metrics_record(res, sc)
     json.dumps(m, allow_nan=False)
     np.testing.assert_allclose(m["torque"]["rms"], [1.0, 3.0])
     np.testing.assert_allclose(m["torque"]["peak"], [1.0, 3.0])
@@ -106,7 +107,20 @@ def test_compute_metrics_on_synthetic_signals():
     np.testing.assert_allclose(m["windows"]["disturbance"]["max"], [0.1, 0.1])
     assert m["disturbances"][0]["recovery_time"] == [0.0, 0.0]
     assert m["saturation_fraction"] == 0.0 and "dnf_state" not in m
-    assert compute_metrics(res)["windows"] == m["windows"]  # scenario from the metadata
+    assert metrics_record(res)["windows"] == m["windows"]  # scenario from the metadata
+
+
+def test_compute_metrics_is_result_metrics_typed():
+    """compute_metrics and Result.metrics are one API: the same typed Metrics, not a dict."""
+    e = np.full((1501, 2), 1e-3)
+    e[1000:1100] = 0.1  # t ∈ [20, 22) s: inside the disturbance
+    res, sc = synthetic(e, disturbances=(Disturbance(20.0, 25.0, (1.0, 1.0)),))
+    m = compute_metrics(res, sc)
+    assert m == res.metrics(sc) and m.to_dict() == metrics_record(res, sc)
+    np.testing.assert_allclose(m.window("disturbance").max, [0.1, 0.1])
+    np.testing.assert_allclose(m.recovery_time, [0.0, 0.0])
+    with pytest.raises(TypeError, match=r"use m\.rms instead of m\['rms'\].*to_dict"):
+        m["rms"]
 
 
 def test_dnf_state_error_from_x_hat_diagnostics():
@@ -116,7 +130,7 @@ def test_dnf_state_error_from_x_hat_diagnostics():
     x_hat = np.zeros((K, 4))
     x_hat[:, 0] = 0.02
     res, sc = synthetic(e, diagnostics={"x_hat": x_hat})
-    m = compute_metrics(res, sc)
+    m = metrics_record(res, sc)
     np.testing.assert_allclose(m["dnf_state"]["all"]["rms"], [0.02, 0.0])
 
 
@@ -125,7 +139,7 @@ def test_metrics_of_a_short_diverged_run_are_clipped():
     e = np.full((251, 2), 0.01)
     res, _ = synthetic(e)
     sc = Scenario(60.0, disturbances=(Disturbance(20.0, 25.0, (1.0, 1.0)),))
-    m = compute_metrics(res, sc)
+    m = metrics_record(res, sc)
     json.dumps(m, allow_nan=False)
     assert m["windows"]["first_40s"]["window"] == [0.0, 5.0]
     assert m["windows"]["disturbance"]["rms"] is None
@@ -137,7 +151,7 @@ def test_metrics_of_a_diverged_run_are_strict_json():
     e = np.full((101, 2), 0.01)
     e[-1, 0] = np.nan
     res, sc = synthetic(e)
-    m = compute_metrics(res, sc)
+    m = metrics_record(res, sc)
     json.dumps(m, allow_nan=False)
     assert m["windows"]["all"]["rms"] == [None, pytest.approx(0.01)]
 

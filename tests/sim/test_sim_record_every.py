@@ -12,7 +12,7 @@ from nfdi.errors import ConfigError
 from nfdi.fuzzy import extract_sector_model
 from nfdi.sim import recording
 from nfdi.sim.closed_loop import simulate
-from nfdi.sim.metrics import compute_metrics
+from nfdi.sim.metrics import metrics_record
 from nfdi.sim.scenario import paper_experiment
 
 
@@ -56,9 +56,9 @@ def test_sparse_record_keeps_every_kth_step_of_the_same_run(runs):
 
 
 def test_streamed_metrics_equal_the_full_recordings(runs):
-    """Every metric but the (wall-clock) step times equals compute_metrics of the full run."""
+    """Every metric but the (wall-clock) step times equals metrics_record of the full run."""
     full, sparse = runs
-    expected, got = compute_metrics(full), compute_metrics(sparse)
+    expected, got = metrics_record(full), metrics_record(sparse)
     assert got is sparse.meta["metrics"]
     exp_leaves, got_leaves = dict(_leaves(expected)), dict(_leaves(got))
     assert exp_leaves.keys() == got_leaves.keys()

@@ -118,7 +118,7 @@ def test_last_10_s_figure_uses_the_planned_duration_and_marks_divergence():
     fig = paper_figure({"PD": ok, "DNN": diverged}, "last10", duration=12.0)
     axes = fig.axes
     assert axes[0].get_xlim() == pytest.approx((2.0, 12.0))
-    labels = [t.get_text() for t in axes[0].get_legend().get_texts()]
+    labels = [t.get_text() for t in fig.legends[0].get_texts()]  # legend outside the axes
     assert any(lab.startswith("DNN (diverged at t = 0.") for lab in labels)
     tail = np.abs(ok.error[ok.t >= 2.0 - 1e-9, 0])
     lo, hi = axes[0].get_ylim()

@@ -121,11 +121,11 @@ def test_scenario_without_reference_says_what_to_pass():
 
 def test_result_metrics_is_typed_and_matches_the_dict():
     """Result.metrics(): per-joint arrays, NaN for missing figures, .to_dict() == the dict."""
-    from nfdi.sim.metrics import compute_metrics
+    from nfdi.sim.metrics import metrics_record
 
     result = ArmSetup("two_link").simulate("pd-g", duration=0.4)
     m = result.metrics(windows={"early": (0.0, 0.2)})
-    assert m.to_dict() == compute_metrics(result, windows={"early": (0.0, 0.2)})
+    assert m.to_dict() == metrics_record(result, windows={"early": (0.0, 0.2)})
     assert m.rms.shape == (2,) and np.allclose(m.rms, m.to_dict()["windows"]["all"]["rms"])
     assert m.window("early").end == pytest.approx(0.2)
     assert np.isnan(m.recovery_time).all()  # no disturbance

@@ -1,4 +1,4 @@
-"""nfdi.viz.plots: the paper's figure layout, torques, diagnostics and comparisons."""
+"""nfdi.viz.plots and .diagnostics: the paper's figure layout, torques, diagnostics, positions."""
 
 from __future__ import annotations
 
@@ -8,13 +8,8 @@ from matplotlib.figure import Figure
 from viz_helpers import synthetic_result
 
 from nfdi.errors import ConfigError, ShapeError
-from nfdi.viz.plots import (
-    comparison_figure,
-    diagnostics_figure,
-    paper_figure,
-    save_figure,
-    torque_figure,
-)
+from nfdi.viz.diagnostics import diagnostics_figure
+from nfdi.viz.plots import comparison_figure, paper_figure, save_figure, torque_figure
 
 
 @pytest.fixture(scope="module")
@@ -39,7 +34,7 @@ def test_paper_figure_first40_has_one_axis_per_joint(runs):
         r = runs["DNF"]
         mask = r.t <= 40.0 + 1e-9
         np.testing.assert_allclose(y, (r.q - r.q_d)[mask, j])
-    assert fig.axes[0].get_legend() is not None
+    assert fig.axes[0].get_legend() is None and len(fig.legends) == 1  # outside the axes
 
 
 def test_paper_figure_last10_window(runs):
@@ -52,8 +47,8 @@ def test_paper_figure_last10_window(runs):
 def test_paper_figure_single_result_and_bad_window(two_link):
     """A single Result is accepted; an unknown window names the valid ones."""
     r = synthetic_result(two_link, 5.0)
-    assert len(paper_figure(r, window="all").axes) == 2
-    with pytest.raises(ConfigError, match="first40, last10, all"):
+    assert len(paper_figure(r, window="all", zoom=False).axes) == 2
+    with pytest.raises(ConfigError, match="auto, all, first40, last10"):
         paper_figure(r, window="middle")
 
 
@@ -80,8 +75,8 @@ def test_diagnostics_figure_panels(two_link):
     r = synthetic_result(two_link, 5.0, diagnostics=diags)
     fig = diagnostics_figure(r)
     labels = [ax.get_ylabel() for ax in fig.axes]
-    assert labels[:3] == ["‖Ŵ‖", "p", "h"] and len(fig.axes) == 5
-    assert [ln.get_label() for ln in fig.axes[3].get_lines()] == ["u_I", "u_p", "u_n"]
+    assert labels[:3] == [r"$\|\hat{W}\|_F$", "$p$", "$h$"] and len(fig.axes) == 5
+    assert [ln.get_label() for ln in fig.axes[3].get_lines()] == ["$u_I$", "$u_p$", "$u_n$"]
 
 
 def test_diagnostics_figure_needs_dnf_keys(two_link):
@@ -94,7 +89,7 @@ def test_comparison_figure_overlays_desired(runs):
     """Comparison: per joint, the desired q_d and each run's q."""
     fig = comparison_figure(runs, window="last10")
     assert len(fig.axes) == 2
-    assert [ln.get_label() for ln in fig.axes[0].get_lines()] == ["desired", "DNF", "DNN"]
+    assert [ln.get_label() for ln in fig.axes[0].get_lines()] == ["desired $q_d$", "DNF", "DNN"]
 
 
 def test_save_figure_writes_png_and_pdf(runs, tmp_path):
@@ -110,9 +105,11 @@ def test_diagnostics_figure_split_and_weight_rows(two_link):
     diags = {"W_norm": np.ones(k), "W_norm_joints": np.ones((k, 2)), "p": np.ones(k),
              "h": np.ones(k), **{key: np.ones((k, 2)) for key in ("u_Ic", "u_Ia", "u_p", "u_n")}}
     fig = diagnostics_figure(synthetic_result(two_link, 5.0, diagnostics=diags))
-    assert [ax.get_ylabel() for ax in fig.axes[:4]] == ["‖Ŵ‖", "‖Ŵ_l‖ (row l)", "p", "h"]
+    assert [ax.get_ylabel() for ax in fig.axes[:4]] == [
+        r"$\|\hat{W}\|_F$", r"$\|\hat{W}_l\|$ (row $l$)", "$p$", "$h$"]
     assert len(fig.axes[1].get_lines()) == 2
-    assert [ln.get_label() for ln in fig.axes[4].get_lines()] == ["u_Ic", "u_Ia", "u_p", "u_n"]
+    assert [ln.get_label() for ln in fig.axes[4].get_lines()] == [
+        "$u_{I,c}$", "$u_{I,a}$", "$u_p$", "$u_n$"]
 
 
 def test_paper_figure_shades_disturbance_and_zooms(two_link):
@@ -121,7 +118,7 @@ def test_paper_figure_shades_disturbance_and_zooms(two_link):
     r.meta["scenario"] = {"disturbances": [{"start": 20.0, "end": 25.0, "torque": [1, 1]}]}
     fig = paper_figure({"DNF": r, "DNN": r}, window="first40")
     ax = fig.axes[0]
-    assert "q1 − q_d1" in ax.get_ylabel()
+    assert "$e_{1} = q_{1} - q_{d,1}$" in ax.get_ylabel()  # mathtext, no literal underscore
     assert [p.get_label() for p in ax.patches][:1] == ["disturbance"]
     zoom = fig.axes[2]  # joint 1's zoomed panel
     assert zoom.get_xlim() == pytest.approx((15.0, 40.0))
@@ -139,4 +136,60 @@ def test_diagnostics_split_is_not_flattened_by_the_initial_transient(two_link):
     diags = {"W_norm": np.ones(k), "u_Ic": spike, **{key: u for key in ("u_Ia", "u_p", "u_n")}}
     fig = diagnostics_figure(synthetic_result(two_link, 5.0, diagnostics=diags))
     lo, hi = fig.axes[1].get_ylim()
-    assert hi < 10.0 and lo > -10.0 and "99.8 %" in fig.axes[1].get_ylabel()
+    assert hi < 10.0 and lo > -10.0
+    assert any("99.8 %" in text.get_text() for text in fig.axes[1].texts)
+
+
+def test_short_run_window_and_zoom_follow_its_length(two_link):
+    """A 2-s run: the window is 0–2 s (not "first 40 s"), the zoom its second half, not empty."""
+    r = synthetic_result(two_link, 2.0)
+    fig = paper_figure(r)
+    assert "whole run (0–2 s)" in fig._suptitle.get_text()
+    assert "40" not in fig._suptitle.get_text()
+    assert fig.axes[0].get_xlim() == pytest.approx((0.0, 2.0))
+    zoom = fig.axes[2]
+    assert zoom.get_xlim() == pytest.approx((1.0, 2.0)) and zoom.get_ylabel()
+    x, _ = zoom.get_lines()[0].get_data()
+    assert x.size > 10 and x.min() >= 1.0
+
+
+def test_no_empty_zoom_when_every_run_ended_before_it(two_link):
+    """A run that diverged at t = 0.04 s of a planned 60 s draws no zoom column."""
+    r = _diverged(synthetic_result(two_link, 0.04), planned=60.0)
+    fig = paper_figure(r, window="first40")
+    assert len(fig.axes) == 2
+
+
+def _diverged(result, planned, reason="joint 'joint2' speed |q̇| = 99 exceeds 50 rad/s"):
+    result.meta.update(status="diverged", scenario={"duration": planned, "delta": 0.02},
+                       divergence={"message": "closed loop diverged at t = 0.040 s (step 2): "
+                                   + reason}, plant_name="two_link")
+    return result
+
+
+def test_diverged_run_is_marked_on_the_axes(two_link):
+    """A diverged run: a line at its last instant on every axis, its time and reason shown."""
+    r = _diverged(synthetic_result(two_link, 0.04), planned=2.0)
+    fig = paper_figure(r)
+    assert fig.axes[0].get_xlim() == pytest.approx((0.0, 2.0))  # the planned run
+    for ax in fig.axes:
+        marks = [ln for ln in ax.get_lines() if ln.get_xdata()[0] == pytest.approx(0.04)
+                 and ln.get_linestyle() == ":"]
+        assert marks, ax.get_ylabel()
+    notes = [t.get_text() for t in fig.axes[0].texts]
+    assert any("diverged at t = 0.04 s" in t for t in notes)
+    assert "joint 'joint2' speed" in fig._suptitle.get_text()
+    assert "two_link · synthetic · δ = 20 ms" in fig._suptitle.get_text()
+
+
+def test_torque_figure_draws_the_effort_limits(two_link):
+    """±τ̄ per joint from the plant's URDF (two_link: 1000 N·m), labelled once."""
+    fig = torque_figure(synthetic_result(two_link, 2.0))
+    for ax, limit in zip(fig.axes, two_link.effort_limit, strict=True):
+        levels = sorted(ln.get_ydata()[0] for ln in ax.get_lines()
+                        if ln.get_linestyle() == "--")
+        assert levels == pytest.approx([-limit, limit])
+    labels = [t.get_text() for t in fig.legends[0].get_texts()]
+    assert labels == ["synthetic", "effort limit"]
+    fig = torque_figure(synthetic_result(two_link, 2.0), limits=3.0)
+    assert {abs(ln.get_ydata()[0]) for ln in fig.axes[0].get_lines()[1:]} == {3.0}

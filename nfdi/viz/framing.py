@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["FOV_DEG", "camera_pose", "ground_grid", "set_camera", "world_points"]
+__all__ = ["FOV_DEG", "camera_pose", "grid_step", "ground_grid", "set_camera", "world_points"]
 
 #: Vertical field of view of meshcat's default camera (degrees).
 FOV_DEG = 75.0
@@ -73,6 +73,15 @@ def set_camera(vis: Any, target: np.ndarray, offset: np.ndarray) -> None:
     vis["/Cameras/default/rotated/<object>"].set_property("position", local)
 
 
+def grid_step(points: np.ndarray) -> float:
+    """The ground grid's spacing (m): 1, 2.5 or 5 × 10^k, about a tenth of the x-y extent."""
+    lo, hi = points[:, :2].min(axis=0), points[:, :2].max(axis=0)
+    raw = max(float(np.max(hi - lo)), 0.1) / 10.0
+    exp = math.floor(math.log10(raw))
+    return min((m * 10.0**exp for m in (1.0, 2.5, 5.0, 10.0) if m * 10.0**exp >= raw),
+               default=10.0 ** (exp + 1))
+
+
 def ground_grid(points: np.ndarray) -> np.ndarray:
     """Segments (3, 2L) of a square grid on z = 0 covering the x-y extent of ``points`` (P, 3).
 
@@ -86,10 +95,7 @@ def ground_grid(points: np.ndarray) -> np.ndarray:
     extent = max(float(np.max(hi - lo)), 0.1)
     mid = 0.5 * (lo + hi)
     lo, hi = mid - extent / 2, mid + extent / 2  # square
-    raw = extent / 10.0
-    exp = math.floor(math.log10(raw))
-    step = min((m * 10.0**exp for m in (1.0, 2.5, 5.0, 10.0) if m * 10.0**exp >= raw),
-               default=10.0 ** (exp + 1))
+    step = grid_step(points)
     x0, y0 = (np.floor(lo / step) - 1) * step
     x1, y1 = (np.ceil(hi / step) + 1) * step
     segs = []

@@ -8,7 +8,8 @@ see :mod:`nfdi.viz.recorder`), a scene of
   tracks stored as binary arrays (:class:`PackedTrack`), that plays on load and loops),
 - the desired pose ``q_d(t)`` as a translucent green ghost arm (``ghost=True``) sharing the
   arm's geometry (cloned in the browser, see :mod:`nfdi.viz.arm_scene`),
-- the end-effector paths, actual (orange) and desired (green) (``traces=True``),
+- the end-effector paths, actual (orange) and desired (green) (``traces=True``), drawn as
+  tubes (:mod:`nfdi.viz.traces`),
 - a live readout of the animation's time t (upper left) and, with ``error_bars=True``, one bar
   per joint of |e_l(t)| = |q_l − q_d,l| on a log scale (10⁻⁵ … 1 rad) with its value,
 - a camera looking at the bounding box of everything the arm sweeps (perpendicular to the
@@ -46,9 +47,10 @@ from nfdi.viz.arm_scene import (
     joint_placements,
     load_arm,
 )
-from nfdi.viz.framing import camera_pose, ground_grid, set_camera, world_points
+from nfdi.viz.framing import camera_pose, grid_step, ground_grid, set_camera, world_points
 from nfdi.viz.meshes import confine_source
 from nfdi.viz.recorder import RecordingWindow
+from nfdi.viz.traces import ee_path, tube, tube_radius
 
 __all__ = [
     "DEFAULT_MAX_BYTES",
@@ -156,32 +158,21 @@ def _frames(result: Any, n: int, fps: float) -> tuple[np.ndarray, np.ndarray, np
     return times, interp(q), (interp(qd) if qd is not None else None)
 
 
-def _ee_path(robot: Any, q: np.ndarray) -> np.ndarray:
-    """End-effector positions (3, K) along q (K, n)."""
-    model = robot.model
-    fid = model.getFrameId(robot.end_effector_frame)
-    frame = model.frames[fid]
-    oMi = joint_placements(robot, q)
-    if frame.parentJoint == 0:
-        pts = np.repeat(frame.placement.translation[None], len(q), axis=0)
-    else:
-        T = oMi[:, frame.parentJoint - 1]
-        pts = T[:, :3, :3] @ frame.placement.translation + T[:, :3, 3]
-    return pts.T.astype(np.float32)
-
-
-def _line(points: np.ndarray, color: int) -> mg.Line:
-    return mg.Line(mg.PointsGeometry(points), mg.LineBasicMaterial(color=color))
-
-
 def _build_scene(robot: Any, q_frames: np.ndarray, qd_frames: np.ndarray | None,
                  q_trace: np.ndarray | None, qd_trace: np.ndarray | None,
                  *, ghost: bool) -> tuple[RecordingWindow, meshcat.Visualizer, ArmNodes,
-                                          ArmNodes | None, np.ndarray, np.ndarray | None, str]:
+                                          ArmNodes | None, np.ndarray, np.ndarray | None, str,
+                                          float]:
+    """The scene; the last item is the ground grid's spacing (m), for the caption.
+
+    meshcat's own world axes and 20 m grid are hidden: the caption names everything drawn.
+    """
     window = RecordingWindow()
     vis = meshcat.Visualizer(window=window)
     vis["/Background"].set_property("top_color", [0.97, 0.97, 0.98])
     vis["/Background"].set_property("bottom_color", [0.72, 0.78, 0.86])
+    vis["/Axes"].set_property("visible", False)
+    vis["/Grid"].set_property("visible", False)
     arm = load_arm(vis["nfdi/robot"], robot)
     ghost_nodes, script = None, ""
     if ghost and qd_frames is not None:
@@ -196,20 +187,20 @@ def _build_scene(robot: Any, q_frames: np.ndarray, qd_frames: np.ndarray | None,
             vis[path].set_transform(oMi_d[0, j])
     sample = np.unique(np.linspace(0, len(q_frames) - 1, min(len(q_frames), 60)).astype(int))
     pts = [world_points(arm, oMi[sample])]
-    for key, qs, color in (("actual", q_trace, _ACTUAL_TRACE),
-                           ("desired", qd_trace, _DESIRED_TRACE)):
-        if qs is not None:
-            path = _ee_path(robot, qs)
-            vis[f"nfdi/traces/{key}"].set_object(_line(path, color))
-            pts.append(path.T.astype(float))
     if oMi_d is not None:
         pts.append(world_points(arm, oMi_d[sample]))
-    allpts = np.concatenate(pts)
-    vis["/Grid"].set_property("visible", False)
+    paths = {key: ee_path(robot, qs) for key, qs in (("actual", q_trace),
+                                                      ("desired", qd_trace)) if qs is not None}
+    allpts = np.concatenate(pts + [p.T.astype(float) for p in paths.values()])
+    radius = tube_radius(allpts)
+    for key, path in paths.items():
+        mesh = tube(path, radius, _ACTUAL_TRACE if key == "actual" else _DESIRED_TRACE)
+        if mesh is not None:
+            vis[f"nfdi/traces/{key}"].set_object(mesh)
     vis["nfdi/ground"].set_object(mg.LineSegments(mg.PointsGeometry(ground_grid(allpts)),
                                                   mg.LineBasicMaterial(color=0x8A8F99)))
     set_camera(vis, *camera_pose(allpts))
-    return window, vis, arm, ghost_nodes, oMi, oMi_d, script
+    return window, vis, arm, ghost_nodes, oMi, oMi_d, script, grid_step(allpts)
 
 
 class PackedTrack(AnimationTrack):
@@ -298,15 +289,15 @@ def snapshot_html(
             raise ShapeError(f"q has shape {np.asarray(q).shape}; expected ({n},) for robot "
                              f"'{robot.name}'")
         q_frames, qd_frames, q_trace, qd_trace, duration = pose[None], None, None, None, 0.0
+    window, vis, arm, ghost_nodes, oMi, oMi_d, script, step = _build_scene(
+        robot, q_frames, qd_frames, q_trace, qd_trace, ghost=ghost)
     name = title or f"nfdi — {robot.name}"
     caption = f"{name}   run length {duration:.1f} s"
     if ghost and qd_frames is not None:
         caption += "   solid: actual; green ghost and outline: desired"
     if q_trace is not None:
-        caption += "   lines: end-effector path (orange actual, green desired)"
-
-    window, vis, arm, ghost_nodes, oMi, oMi_d, script = _build_scene(
-        robot, q_frames, qd_frames, q_trace, qd_trace, ghost=ghost)
+        caption += "   tubes: end-effector path (orange actual, green desired)"
+    caption += f"   ground grid: {step:g} m"
     if result is not None and len(q_frames) > 1:
         script += "\n" + overlay_script(result, list(robot.joint_names), error_bars=error_bars)
     static = window.html(title=name, caption=caption, after_scene=script)

@@ -99,10 +99,10 @@ def test_animation_matches_forward_kinematics(two_link):
 def test_size_budget_thins_frames(two_link):
     """A tight max_bytes lowers the frame rate until the page fits."""
     result = synthetic_result(two_link, 20.0)
-    full, frames_full, _, _ = snapshot_html(result, fps=30)
+    full, frames_full, _, _ = snapshot_html(result, fps=30, traces=False)
     still, *_ = snapshot_html(two_link, fps=30)
     budget = len(full.encode()) - (len(full) - len(still)) // 2  # half the animation's share
-    page, frames, fps, _ = snapshot_html(result, fps=30, max_bytes=budget)
+    page, frames, fps, _ = snapshot_html(result, fps=30, max_bytes=budget, traces=False)
     assert len(page.encode()) <= budget
     assert frames < frames_full and fps < 30
     assert frames > 0.3 * frames_full  # thinned, not gutted
@@ -241,3 +241,19 @@ def test_robot_from_result_reads_the_plant_source(two_link):
     result.meta["source"] = two_link.source  # no other key is read
     with pytest.raises(ConfigError, match=r"no robot source \(meta\['plant'\]\)"):
         robot_from_result(result)
+
+
+def test_world_axes_hidden_and_traces_are_tubes(ur5):
+    """meshcat's world axes are hidden; each end-effector path is a tube mesh (WebGL draws
+    lines 1 pixel wide); the caption names what is drawn, the grid's spacing too."""
+    page, *_ = snapshot_html(synthetic_result(ur5, 2.0), fps=5)
+    cmds = _commands(page)
+    hidden = [c for c in cmds if c["type"] == "set_property" and c["path"] == "/Axes"]
+    assert hidden and hidden[-1]["property"] == "visible" and hidden[-1]["value"] is False
+    traces = [c for c in cmds if c["type"] == "set_object" and "/traces/" in c["path"]]
+    assert sorted(c["path"].rsplit("/", 1)[1] for c in traces) == ["actual", "desired"]
+    for c in traces:
+        obj = c["object"]["object"]
+        assert obj["type"] == "Mesh"
+    assert "tubes: end-effector path (orange actual, green desired)" in page
+    assert re.search(r"ground grid: [\d.]+ m", page)

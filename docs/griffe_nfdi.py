@@ -10,14 +10,48 @@ Griffe has loaded the package, this extension rewrites every docstring:
 2. **Several names per entry.** An ``Args:`` / ``Attributes:`` entry may document several
    names at once (``lower, upper: (p,) premise bounds``), as tests/test_docs.py reads them;
    Griffe wants one name per entry, so the entry is repeated for each name.
+3. **Theory references.** ``docs/src/theory.md §4`` (or ``theory.md §3–§6``) becomes a link
+   to that section of the Theory page (an autorefs reference to the heading's anchor, so a
+   section that does not exist fails the strict build); ``docs/src/architecture.md`` links to
+   the Architecture page.
 """
 
 from __future__ import annotations
 
 import re
+from pathlib import Path
 from typing import Any
 
 import griffe
+from markdown.extensions.toc import slugify
+
+THEORY = Path(__file__).resolve().parent / "src" / "theory.md"
+THEORY_RE = re.compile(r"(?:docs/src/)?theory\.md\s?§\s?(\d+)((?:\.\d+)?(?:\s?[–-]\s?§?\d+)?)")
+ARCHITECTURE_RE = re.compile(r"docs/src/architecture\.md")
+
+
+def theory_anchors(path: Path = THEORY) -> dict[str, str]:
+    """Section number → heading anchor of theory.md (``## 4. The DNF system …``), as the
+    Markdown ``toc`` extension writes it."""
+    anchors = {}
+    for line in path.read_text(encoding="utf-8").splitlines():
+        match = re.match(r"^##\s+(\d+)\.\s+(.*)$", line)
+        if match:
+            anchors[match.group(1)] = slugify(f"{match.group(1)}. {match.group(2)}", "-")
+    return anchors
+
+
+def link_references(text: str, anchors: dict[str, str]) -> str:
+    """Theory and architecture references of a docstring as autorefs links."""
+    def theory(match: re.Match) -> str:
+        section = match.group(1)
+        anchor = anchors.get(section, f"theory-section-{section}-does-not-exist")
+        title = f"theory.md §{section}{match.group(2)}"
+        return f'<autoref identifier="{anchor}">{title}</autoref>'
+
+    text = THEORY_RE.sub(theory, text)
+    return ARCHITECTURE_RE.sub('<autoref identifier="architecture">architecture.md</autoref>',
+                               text)
 
 ROLE_RE = re.compile(r":(?:py:)?(?:class|meth|func|attr|mod|data|exc|obj|const):`(~?)([\w.]+)(\(\))?`")
 
@@ -84,12 +118,13 @@ def _split_entries(text: str) -> str:
     return "\n".join(out)
 
 
-def _walk(obj: griffe.Object) -> None:
+def _walk(obj: griffe.Object, anchors: dict[str, str]) -> None:
     if obj.docstring is not None:
-        obj.docstring.value = _rewrite(obj, _split_entries(obj.docstring.value))
+        obj.docstring.value = link_references(
+            _rewrite(obj, _split_entries(obj.docstring.value)), anchors)
     for member in obj.members.values():
         if not member.is_alias:
-            _walk(member)
+            _walk(member, anchors)
 
 
 class NfdiDocstrings(griffe.Extension):
@@ -97,4 +132,4 @@ class NfdiDocstrings(griffe.Extension):
 
     def on_package(self, *, pkg: griffe.Module, **kwargs: Any) -> None:
         """Called once the whole package is loaded: names resolve across its modules."""
-        _walk(pkg)
+        _walk(pkg, theory_anchors())

@@ -33,9 +33,13 @@ few steps need not make the loop diverge. Neither condition is enforced (no gate
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+if TYPE_CHECKING:  # annotations only
+    from nfdi.control.gains import DNFGains
+    from nfdi.fuzzy.model import SectorModel
 
 __all__ = ["ConditionMonitor", "ConditionReport", "check_conditions", "summarize_margins"]
 
@@ -124,7 +128,7 @@ class ConditionReport:
         return "\n".join(lines)
 
 
-def check_conditions(gains: Any, model: Any, *, x0: Any = None, xd0: Any = None,
+def check_conditions(gains: DNFGains, model: SectorModel, *, x0: Any = None, xd0: Any = None,
                      xd1: Any = None, samples: int = 256, seed: int = 0) -> ConditionReport:
     """Evaluate the step-size condition and (25b) for ``gains`` on ``model`` (module doc).
 

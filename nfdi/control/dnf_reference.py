@@ -8,12 +8,16 @@ It is slow (a Python loop over the m rules) and not meant for simulation.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from nfdi.control.dnf import regressor_vector
 from nfdi.control.gains import DNFGains
+
+if TYPE_CHECKING:  # annotations only
+    from nfdi.fuzzy.model import SectorModel
+    from nfdi.fuzzy.rules import RuleBase
 
 __all__ = ["ReferenceDNF"]
 
@@ -29,7 +33,7 @@ class ReferenceDNF:
         W0: the prior weight W_0 of the leak σ (W_0 − Ŵ); 0 if None.
     """
 
-    def __init__(self, model: Any, priors: Any, gains: DNFGains, *,
+    def __init__(self, model: SectorModel, priors: RuleBase, gains: DNFGains, *,
                  W_start: np.ndarray | None = None, W0: np.ndarray | None = None) -> None:
         self.model, self.gains = model, gains
         self.n, self.m, self.delta = model.n, model.n_rules, model.delta

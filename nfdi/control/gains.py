@@ -15,13 +15,17 @@ import math
 import numbers
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from nfdi._checks import as_vector, jsonable, positive_period
 from nfdi._checks import seed as check_seed
 from nfdi.errors import ConfigError, InvalidChoiceError, ModelMismatchError
+
+if TYPE_CHECKING:  # annotations only
+    from nfdi.control.conditions import ConditionReport
+    from nfdi.fuzzy.model import SectorModel
 
 __all__ = ["DNFGains", "ResolvedGains"]
 
@@ -384,7 +388,8 @@ class DNFGains:
             eta = as_vector(self.eta, n, "DNFGains.eta", finite=True)
         return ResolvedGains(lam=lam, r0=r0, r=r, eta=eta, a=a, alpha_M=alpha_M, delta=delta)
 
-    def check(self, model: Any, *, x0: Any = None, xd0: Any = None, xd1: Any = None) -> Any:
+    def check(self, model: SectorModel, *, x0: Any = None, xd0: Any = None, xd1: Any = None
+              ) -> ConditionReport:
         """Check the learning law's step-size condition and (25b) on ``model`` before a run.
 
         Per joint (η_l r_l α_M,l) and with the global α_M, spectral norms; the printed law

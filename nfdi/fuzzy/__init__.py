@@ -5,6 +5,8 @@
     model = extract_sector_model(Robot.two_link(), delta=0.02)   # p = 5, 32 rules
     print(model)
     priors = model.rule_priors(fraction=0.5, seed=0)
+
+The model and its priors are what :class:`~nfdi.control.DNFController` is built from.
 """
 
 from __future__ import annotations

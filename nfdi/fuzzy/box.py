@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from scipy.stats import qmc
@@ -17,6 +17,9 @@ from scipy.stats import qmc
 from nfdi._checks import as_vector, readonly
 from nfdi._checks import seed as check_seed
 from nfdi.errors import ConfigError, MissingLimitError, ShapeError
+
+if TYPE_CHECKING:  # annotations only
+    from nfdi.robot import Robot
 
 __all__ = ["StateBox"]
 
@@ -101,7 +104,7 @@ class StateBox:
         )
 
     @classmethod
-    def from_robot(cls, robot: Any, *, velocity: Any = None, position: Any = None) -> StateBox:
+    def from_robot(cls, robot: Robot, *, velocity: Any = None, position: Any = None) -> StateBox:
         """The box of the robot's URDF limits.
 
         Args:

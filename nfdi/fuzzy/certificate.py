@@ -9,9 +9,12 @@ their sectors (must be 0: outside, the clipped memberships no longer reproduce z
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+if TYPE_CHECKING:  # annotations only
+    from nfdi.fuzzy.model import SectorModel
 
 __all__ = ["EXACTNESS_TOLERANCE", "Certificate", "compute_certificate"]
 
@@ -76,7 +79,7 @@ def _relative_errors(X: np.ndarray, X_true: np.ndarray) -> np.ndarray:
     return num / np.maximum(den, floor)
 
 
-def compute_certificate(model: Any, *, n_uniform: int = 1000, n_corners: int = 1000,
+def compute_certificate(model: SectorModel, *, n_uniform: int = 1000, n_corners: int = 1000,
                         seed: int = 12345) -> Certificate:
     """Certify ``model`` (a SectorModel) on held-out states against its robot.
 

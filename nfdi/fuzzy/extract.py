@@ -21,7 +21,7 @@ import math
 import sys
 import time
 from collections.abc import Callable, Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -51,6 +51,9 @@ from nfdi.fuzzy.premises import (
     parse_entry,
 )
 from nfdi.fuzzy.rules import MAX_PRODUCT_RULES, RuleBase, check_structure
+
+if TYPE_CHECKING:  # annotations only
+    from nfdi.robot import Robot
 
 __all__ = [
     "EXTRACTION_VERSION",
@@ -108,7 +111,7 @@ def extraction_bytes(n: int, samples: int) -> int:
 
 
 def extract_sector_model(
-    robot: Any,
+    robot: Robot,
     box: StateBox | None = None,
     *,
     delta: float,

@@ -8,15 +8,18 @@ Models whose premises are arbitrary Python callables refuse to save (Serializati
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING
 
 from nfdi.fuzzy.model import SectorModel
 from nfdi.fuzzy.model_file import SCHEMA, SCHEMA_VERSION, read_header, save_model
 
+if TYPE_CHECKING:  # annotations only
+    from nfdi.robot import Robot
+
 __all__ = ["SCHEMA", "SCHEMA_VERSION", "load_model", "read_header", "save_model"]
 
 
-def load_model(path: str | Path, robot: Any = None) -> SectorModel:
+def load_model(path: str | Path, robot: Robot | None = None) -> SectorModel:
     """Load a model saved by :func:`save_model`.
 
     Args:

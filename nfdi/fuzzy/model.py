@@ -14,7 +14,7 @@ import hashlib
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -26,6 +26,9 @@ from nfdi.fuzzy.model_file import read_model, save_model
 from nfdi.fuzzy.premises import PremiseSet
 from nfdi.fuzzy.retime import model_at_delta
 from nfdi.fuzzy.rules import RuleBase
+
+if TYPE_CHECKING:  # annotations only
+    from nfdi.robot import Robot
 
 __all__ = ["AffineMaps", "SectorModel"]
 
@@ -51,7 +54,7 @@ class SectorModel:
         info: extraction diagnostics (per-group counts, fit residuals, timing).
     """
 
-    robot: Any
+    robot: Robot
     box: StateBox
     delta: float
     premises: PremiseSet
@@ -153,7 +156,7 @@ class SectorModel:
         return save_model(self, path)
 
     @classmethod
-    def load(cls, path: str | Path, robot: Any = None) -> SectorModel:
+    def load(cls, path: str | Path, robot: Robot | None = None) -> SectorModel:
         """Load a saved model; see :func:`nfdi.fuzzy.io.load_model`."""
         return cls(**read_model(path, robot=robot))
 

@@ -20,7 +20,7 @@ import hashlib
 import json
 import math
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -31,6 +31,10 @@ from nfdi.fuzzy.certificate import Certificate
 from nfdi.fuzzy.fitting import AffineMaps
 from nfdi.fuzzy.premises import premises_from_spec
 from nfdi.fuzzy.rules import RuleBase
+
+if TYPE_CHECKING:  # annotations only
+    from nfdi.fuzzy.model import SectorModel
+    from nfdi.robot import Robot
 
 __all__ = ["SCHEMA", "SCHEMA_VERSION", "read_header", "read_model", "save_model"]
 
@@ -45,7 +49,7 @@ def _npz_path(path: str | Path) -> Path:
     return path if path.suffix == ".npz" else path.with_name(path.name + ".npz")
 
 
-def save_model(model: Any, path: str | Path) -> Path:
+def save_model(model: SectorModel, path: str | Path) -> Path:
     """Write ``model`` to ``path`` (".npz" appended if missing); returns the path written.
 
     Raises:
@@ -117,7 +121,7 @@ def _source_fingerprint(robot: Any) -> str:
     return h.hexdigest()[:16]
 
 
-def read_model(path: str | Path, robot: Any = None) -> dict[str, Any]:
+def read_model(path: str | Path, robot: Robot | None = None) -> dict[str, Any]:
     """The fields of the model in ``path``: the keyword arguments of ``SectorModel``.
 
     ``robot`` is attached after its fingerprint is checked, or rebuilt from the saved source

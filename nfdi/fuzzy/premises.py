@@ -19,7 +19,7 @@ import math
 import re
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -29,6 +29,9 @@ from nfdi.errors import (
     SerializationError,
     WrongShapeError,
 )
+
+if TYPE_CHECKING:  # annotations only
+    from nfdi.robot import Robot
 
 __all__ = [
     "CallablePremises",
@@ -146,7 +149,7 @@ class EntryPremises(PremiseSet):
             order; none for an arm whose D, C, g are constant (the one-rule model).
     """
 
-    def __init__(self, robot: Any, entries: Sequence[tuple[str, int, int]]) -> None:
+    def __init__(self, robot: Robot, entries: Sequence[tuple[str, int, int]]) -> None:
         self.robot = robot
         self.n = n = int(robot.n)
         norm: list[tuple[str, int, int]] = []
@@ -254,7 +257,7 @@ class PaperPremises(PremiseSet):
         self._coef = (self._bc, self._bs, self._a4, self._b4, self._a5, self._b5)
 
     @classmethod
-    def fit(cls, robot: Any, samples: int = 256, seed: int = 0, tol: float = 1e-8
+    def fit(cls, robot: Robot, samples: int = 256, seed: int = 0, tol: float = 1e-8
             ) -> PaperPremises:
         """Fit the six coefficients to a planar two-link robot.
 
@@ -386,7 +389,7 @@ class CallablePremises(PremiseSet):
         )
 
 
-def premises_from_spec(spec: dict[str, Any], robot: Any) -> PremiseSet:
+def premises_from_spec(spec: dict[str, Any], robot: Robot) -> PremiseSet:
     """Rebuild a premise set from :meth:`PremiseSet.spec` on ``robot`` (files written before
     the key was named ``kind`` say ``type``, which is read too)."""
     kind = spec.get("kind", spec.get("type"))

@@ -15,7 +15,7 @@ definite over the box (rule priors on large arms often are).
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -24,15 +24,18 @@ from nfdi.fuzzy.fitting import GROUPS, affine_from_groups, fit_affine, group_mat
 from nfdi.fuzzy.premises import EntryPremises
 from nfdi.fuzzy.rules import RuleBase
 
+if TYPE_CHECKING:  # annotations only
+    from nfdi.fuzzy.model import SectorModel
+
 __all__ = ["indefinite_fraction", "physical_priors", "rule_priors"]
 
 
-def rule_priors(model: Any, fraction: float = 0.5, seed: int = 0) -> RuleBase:
+def rule_priors(model: SectorModel, fraction: float = 0.5, seed: int = 0) -> RuleBase:
     """The paper's priors: ``model.rules.perturbed(fraction, seed)``."""
     return model.rules.perturbed(fraction=fraction, seed=seed)
 
 
-def physical_priors(model: Any, fraction: float = 0.5, seed: int = 0, *,
+def physical_priors(model: SectorModel, fraction: float = 0.5, seed: int = 0, *,
                     samples: int | None = None) -> RuleBase:
     """Consequents of the perturbed robot over the nominal antecedents (docs/src/theory.md §2).
 
@@ -82,7 +85,7 @@ def physical_priors(model: Any, fraction: float = 0.5, seed: int = 0, *,
                                 affine, model.delta, meta=meta)
 
 
-def indefinite_fraction(model: Any, priors: RuleBase, samples: int = 2000, seed: int = 0
+def indefinite_fraction(model: SectorModel, priors: RuleBase, samples: int = 2000, seed: int = 0
                         ) -> float:
     """Fraction of box states where the blended prior M⁰(x) = Σ θ_i M_i^0 is not PD.
 

@@ -11,12 +11,15 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from nfdi._checks import positive_period
 from nfdi.fuzzy.rules import RuleBase
+
+if TYPE_CHECKING:  # annotations only
+    from nfdi.fuzzy.model import SectorModel
 
 __all__ = ["model_at_delta", "priors_at_delta"]
 
@@ -25,7 +28,7 @@ def _same(a: float, b: float) -> bool:
     return math.isclose(a, b, rel_tol=1e-12, abs_tol=0.0)
 
 
-def model_at_delta(model: Any, delta: float) -> Any:
+def model_at_delta(model: SectorModel, delta: float) -> SectorModel:
     """``model`` (a SectorModel at δ₀) with its rules rebuilt for δ (itself when δ = δ₀)."""
     delta = positive_period(delta)
     if _same(delta, model.delta):

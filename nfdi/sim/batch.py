@@ -38,7 +38,7 @@ from __future__ import annotations
 import functools
 import sys
 from collections.abc import Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -50,6 +50,10 @@ from nfdi.sim.pinocchio_plant import PinocchioPlant, _rk4_matrices, rk4
 from nfdi.sim.progress import progress_bar
 from nfdi.sim.result import Result
 from nfdi.sim.scenario import Scenario
+
+if TYPE_CHECKING:  # annotations only
+    from nfdi.robot import Robot
+    from nfdi.sim.plant import Plant
 
 __all__ = ["BatchedRK4", "WorldConventionPlant", "simulate_many", "unbatchable_feature"]
 
@@ -161,7 +165,7 @@ def unbatchable_feature(plant: Any, scenario: Scenario) -> str | None:
 
 
 def simulate_many(
-    plant: Any,
+    plant: Robot | Plant,
     controllers: Sequence[Controller],
     scenario: Scenario,
     *,

@@ -30,18 +30,21 @@ from __future__ import annotations
 import json
 import re
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from nfdi.errors import SerializationError
+
+if TYPE_CHECKING:  # annotations only
+    from nfdi.sim.result import Result
 
 __all__ = ["csv_columns", "result_to_csv", "result_to_mat"]
 
 _PER_STEP = ("u", "tau_dist")
 
 
-def csv_columns(result: Any, diagnostics: bool = False) -> list[str]:
+def csv_columns(result: Result, diagnostics: bool = False) -> list[str]:
     """The CSV column names of :func:`result_to_csv`, in order."""
     n = result.n
     names = ["t"]
@@ -55,7 +58,7 @@ def csv_columns(result: Any, diagnostics: bool = False) -> list[str]:
     return names
 
 
-def result_to_csv(result: Any, path: str | Path, *, diagnostics: bool = False) -> Path:
+def result_to_csv(result: Result, path: str | Path, *, diagnostics: bool = False) -> Path:
     """Write ``result`` as CSV (module docstring), optionally with its diagnostics.
 
     Args:
@@ -93,7 +96,7 @@ def result_to_csv(result: Any, path: str | Path, *, diagnostics: bool = False) -
     return path
 
 
-def result_to_mat(result: Any, path: str | Path) -> Path:
+def result_to_mat(result: Result, path: str | Path) -> Path:
     """Write ``result`` as a MATLAB ``.mat`` file (v5, ``scipy.io.savemat``; module docstring).
 
     Returns:

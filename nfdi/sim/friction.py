@@ -20,12 +20,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from nfdi._checks import nonnegative_values
 from nfdi.errors import ConfigError, ShapeError
+
+if TYPE_CHECKING:  # annotations only
+    from nfdi.robot import Robot
 
 __all__ = ["JointFriction", "friction_from_dict", "friction_step", "resolve_friction",
            "unapplied_friction_notice"]
@@ -84,7 +87,7 @@ def friction_from_dict(value: Any) -> str | JointFriction | None:
 
 
 def resolve_friction(setting: str | JointFriction | None,
-                     robot: Any) -> tuple[np.ndarray, np.ndarray] | None:
+                     robot: Robot) -> tuple[np.ndarray, np.ndarray] | None:
     """(B, F_c) (n,) for a plant, or None when no friction applies.
 
     ``"urdf"`` takes the plant's ``damping`` and ``friction`` (URDF ``<dynamics>``).
@@ -101,7 +104,7 @@ def resolve_friction(setting: str | JointFriction | None,
     return viscous, coulomb
 
 
-def unapplied_friction_notice(setting: str | JointFriction | None, robot: Any) -> str | None:
+def unapplied_friction_notice(setting: str | JointFriction | None, robot: Robot) -> str | None:
     """One line saying that the URDF declares joint damping/friction the run does not apply
     (``setting`` is not ``"urdf"``), or None."""
     if setting == "urdf":

@@ -30,6 +30,7 @@ from nfdi.errors import ConfigError, ShapeError
 from nfdi.sim.run_metrics import Metrics
 
 if TYPE_CHECKING:  # Result.metrics() imports this module: annotations only
+    from nfdi.robot import Robot
     from nfdi.sim.result import Result
     from nfdi.sim.scenario import Scenario
 
@@ -266,7 +267,7 @@ def metrics_record(result: Result, scenario: Scenario | None = None, *,
     return jsonable(metrics, "metrics", nan_to_none=True)
 
 
-def one_step_prediction_error(result: Result, robot: Any, *,
+def one_step_prediction_error(result: Result, robot: Robot, *,
                               include_disturbance: bool = True) -> dict[str, Any]:
     """How well the discrete model of docs/src/theory.md §1 predicts the plant, one step ahead.
 

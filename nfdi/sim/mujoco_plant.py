@@ -28,13 +28,17 @@ the Robot's Pinocchio model (body frame = joint frame in both).
 from __future__ import annotations
 
 import xml.etree.ElementTree as ET
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from nfdi.errors import ConfigError, ModelMismatchError
 from nfdi.sim.friction import resolve_friction
 from nfdi.sim.plant_spec import PlantSpec
+
+if TYPE_CHECKING:  # annotations only
+    from nfdi.robot import Robot
+    from nfdi.sim.scenario import Scenario
 
 __all__ = ["CHECK_TOLERANCE", "MASSLESS_MASS", "MuJoCoPlant", "check_against_pinocchio",
            "mujoco_dynamics", "mujoco_xml"]
@@ -58,7 +62,7 @@ def _import_mujoco() -> Any:
     return mujoco
 
 
-def mujoco_xml(robot: Any) -> str:
+def mujoco_xml(robot: Robot) -> str:
     """The Robot's URDF as MuJoCo should read it (module docstring's list)."""
     root = ET.fromstring(robot.urdf_xml)
     for tag in ("transmission", "gazebo", "mujoco"):
@@ -107,7 +111,7 @@ class MuJoCoPlant:
             :data:`CHECK_TOLERANCE` (relative), naming the worst joint.
     """
 
-    def __init__(self, robot: Any, integrator: str = "rk4", joint_damping: Any = 0.0,
+    def __init__(self, robot: Robot, integrator: str = "rk4", joint_damping: Any = 0.0,
                  armature: Any = 0.0, frictionloss: Any = 0.0) -> None:
         self.spec = PlantSpec("mujoco", integrator, joint_damping, armature, frictionloss)
         mujoco = self._mujoco = _import_mujoco()
@@ -188,7 +192,7 @@ class MuJoCoPlant:
             d.qpos[:], d.qvel[:], d.time = saved
 
     # ------------------------------------------------------------------ the protocol
-    def reset(self, x0: np.ndarray, scenario: Any) -> None:
+    def reset(self, x0: np.ndarray, scenario: Scenario) -> None:
         """State x0 = [q; q̇]; timestep, joint friction and the stability check for
         ``scenario``."""
         mujoco, m, d, n = self._mujoco, self.model, self.data, self.robot.n
@@ -218,7 +222,7 @@ class MuJoCoPlant:
                 f"{_RK4_STABLE / lam:.3g} s); use a smaller plant_step or integrator "
                 "'implicitfast' or 'euler' (both treat damping implicitly)")
 
-    def advance(self, tau: np.ndarray, steps: int, robot: Any) -> tuple[np.ndarray, np.ndarray]:
+    def advance(self, tau: np.ndarray, steps: int, robot: Robot) -> tuple[np.ndarray, np.ndarray]:
         """``steps`` MuJoCo steps under τ held (``qfrc_applied``); returns (q, q̇)."""
         mujoco, m, d = self._mujoco, self.model, self.data
         if robot is not self._current:
@@ -251,7 +255,7 @@ def mujoco_dynamics(plant: MuJoCoPlant, q: np.ndarray,
     return full[np.ix_(idx, idx)], np.array(d.qfrc_bias[idx])
 
 
-def check_against_pinocchio(plant: MuJoCoPlant, robot: Any, states: int = _CHECK_STATES,
+def check_against_pinocchio(plant: MuJoCoPlant, robot: Robot, states: int = _CHECK_STATES,
                             tolerance: float = CHECK_TOLERANCE) -> float:
     """Largest relative Frobenius difference of M and bias between MuJoCo and Pinocchio.
 

@@ -10,12 +10,16 @@ the run is pure RK4.
 from __future__ import annotations
 
 import functools
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from nfdi.sim.friction import friction_step, resolve_friction
 from nfdi.sim.plant_spec import PlantSpec
+
+if TYPE_CHECKING:  # annotations only
+    from nfdi.robot import Robot
+    from nfdi.sim.scenario import Scenario
 
 __all__ = ["PinocchioPlant", "rk4"]
 
@@ -30,7 +34,7 @@ class PinocchioPlant:
 
     spec = PlantSpec("pinocchio")
 
-    def __init__(self, robot: Any) -> None:
+    def __init__(self, robot: Robot) -> None:
         self.robot = robot
         self.applied_friction = np.zeros(robot.n)
         self._scratch = np.empty((2, 6, robot.n))
@@ -38,7 +42,7 @@ class PinocchioPlant:
         self._friction: tuple[np.ndarray, np.ndarray] | None = None
         self._q = self._v = np.zeros(robot.n)
 
-    def reset(self, x0: np.ndarray, scenario: Any) -> None:
+    def reset(self, x0: np.ndarray, scenario: Scenario) -> None:
         """State x0 = [q; q̇]; plant step and joint friction of ``scenario``."""
         n = self.robot.n
         self._q, self._v = np.array(x0[:n], dtype=float), np.array(x0[n:], dtype=float)
@@ -46,7 +50,7 @@ class PinocchioPlant:
         self._friction = resolve_friction(scenario.joint_friction, self.robot)
         self.applied_friction = np.zeros(n)
 
-    def advance(self, tau: np.ndarray, steps: int, robot: Any) -> tuple[np.ndarray, np.ndarray]:
+    def advance(self, tau: np.ndarray, steps: int, robot: Robot) -> tuple[np.ndarray, np.ndarray]:
         """``steps`` RK4 steps of ``robot``'s dynamics under τ held; returns (q, q̇)."""
         if self._friction is None:
             self._q, self._v = rk4(robot.aba, self._q, self._v, tau, self._h, steps,
@@ -64,7 +68,7 @@ class PinocchioPlant:
         return q, v
 
 
-def friction_torque(robot: Any, q: np.ndarray, v: np.ndarray, tau: np.ndarray, h: float,
+def friction_torque(robot: Robot, q: np.ndarray, v: np.ndarray, tau: np.ndarray, h: float,
                     viscous: np.ndarray, coulomb: np.ndarray) -> np.ndarray:
     """τ_f held over the next plant step: the implicit friction step's impulse over h.
 

@@ -30,11 +30,15 @@ Pinocchio's ABA; a bare Robot given to ``simulate`` is wrapped in it) and
 
 from __future__ import annotations
 
-from typing import Any, Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
 import numpy as np
 
 from nfdi.sim.plant_spec import PlantSpec
+
+if TYPE_CHECKING:  # annotations only
+    from nfdi.robot import Robot
+    from nfdi.sim.scenario import Scenario
 
 __all__ = ["Plant", "as_plant", "build_plant"]
 
@@ -47,14 +51,14 @@ class Plant(Protocol):
     spec: PlantSpec
     applied_friction: np.ndarray
 
-    def reset(self, x0: np.ndarray, scenario: Any) -> None:
+    def reset(self, x0: np.ndarray, scenario: Scenario) -> None:
         """Set the state to x0 = [q; q̇] for a run of ``scenario``."""
 
-    def advance(self, tau: np.ndarray, steps: int, robot: Any) -> tuple[np.ndarray, np.ndarray]:
+    def advance(self, tau: np.ndarray, steps: int, robot: Robot) -> tuple[np.ndarray, np.ndarray]:
         """Integrate ``steps`` plant steps under the held torque τ; return (q, q̇)."""
 
 
-def build_plant(spec: PlantSpec, robot: Any) -> Plant:
+def build_plant(spec: PlantSpec, robot: Robot) -> Plant:
     """The plant of ``spec``'s kind, with its options, for ``robot``."""
     if spec.kind == "mujoco":
         from nfdi.sim.mujoco_plant import MuJoCoPlant
@@ -66,7 +70,7 @@ def build_plant(spec: PlantSpec, robot: Any) -> Plant:
     return PinocchioPlant(robot)
 
 
-def as_plant(plant: Any) -> Plant:
+def as_plant(plant: Robot | Plant) -> Plant:
     """``plant`` itself if it follows the protocol, else a PinocchioPlant around a Robot."""
     if callable(getattr(plant, "advance", None)) and callable(getattr(plant, "reset", None)):
         return plant

@@ -39,6 +39,7 @@ if TYPE_CHECKING:  # annotations only: nfdi.sim loads neither matplotlib nor the
     from matplotlib.figure import Figure
 
     from nfdi.sim.run_metrics import Metrics
+    from nfdi.sim.scenario import Scenario
 
 __all__ = ["RESULT_FORMAT", "RESULT_SCHEMA_VERSION", "Result", "jsonable", "record_bytes"]
 
@@ -131,7 +132,7 @@ class Result:
         """Position tracking error e = q − q_d, (K+1, n)."""
         return self.q - self.q_d
 
-    def metrics(self, scenario: Any = None, *,
+    def metrics(self, scenario: Scenario | None = None, *,
                 windows: dict[str, tuple[float, float]] | None = None) -> Metrics:
         """The run's numbers as a typed :class:`~nfdi.sim.run_metrics.Metrics`.
 

@@ -19,7 +19,7 @@ import dataclasses
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -28,6 +28,9 @@ from nfdi.budget import check_memory
 from nfdi.errors import ConfigError, ShapeError
 from nfdi.sim.friction import JointFriction, friction_from_dict
 from nfdi.sim.reference import PaperReference, Reference, reference_from_dict
+
+if TYPE_CHECKING:  # annotations only
+    from nfdi.robot import Robot
 
 __all__ = [
     "GRID_TOL",
@@ -137,7 +140,7 @@ class PayloadChange:
         if self.mass is None and self.point_mass == 0.0:
             raise ConfigError("payload change needs mass or point_mass; both are unset")
 
-    def apply(self, robot: Any) -> Any:
+    def apply(self, robot: Robot) -> Robot:
         """The plant after this change: ``robot.with_payload(...)``."""
         return robot.with_payload(
             self.link,

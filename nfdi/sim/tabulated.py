@@ -22,13 +22,16 @@ from __future__ import annotations
 import csv
 import math
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from scipy.interpolate import make_interp_spline
 
 from nfdi.errors import ConfigError, ShapeError
 from nfdi.sim.reference import READERS, Reference, RefValue
+
+if TYPE_CHECKING:  # annotations only
+    from nfdi.robot import Robot
 
 __all__ = ["TabulatedReference", "read_trajectory_csv", "write_trajectory_csv"]
 
@@ -89,7 +92,7 @@ class TabulatedReference(Reference):
 
     @classmethod
     def from_csv(cls, path: str | Path, *, n: int | None = None, order: int = 5,
-                 robot: Any = None) -> TabulatedReference:
+                 robot: Robot | None = None) -> TabulatedReference:
         """Read a CSV trajectory (module docstring); with ``robot``, check n and its limits.
 
         Args:

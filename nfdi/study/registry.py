@@ -24,9 +24,13 @@ import importlib
 import inspect
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from nfdi.errors import ConfigError, InvalidChoiceError
+
+if TYPE_CHECKING:  # annotations only
+    from nfdi.sim.scenario import Scenario
+    from nfdi.study.setup import ArmSetup
 
 __all__ = [
     "BuildContext",
@@ -59,10 +63,10 @@ class BuildContext:
         name: the name asked for (the controller's label).
     """
 
-    arm: Any
+    arm: ArmSetup
     delta: float  # δ
     seed: int | None
-    scenario: Any
+    scenario: Scenario | None
     name: str
 
     @property

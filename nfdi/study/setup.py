@@ -19,11 +19,20 @@ import hashlib
 import json
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from nfdi.errors import ConfigError
+
+if TYPE_CHECKING:  # annotations only
+    from nfdi.control.base import Controller
+    from nfdi.fuzzy.box import StateBox
+    from nfdi.fuzzy.model import SectorModel
+    from nfdi.fuzzy.rules import RuleBase
+    from nfdi.robot import Robot
+    from nfdi.sim.result import Result
+    from nfdi.sim.scenario import Scenario
 
 __all__ = ["PRIOR_KINDS", "ArmSetup", "default_delta", "load_robot"]
 
@@ -102,7 +111,7 @@ class ArmSetup:
 
     def __init__(
         self,
-        robot: Any,
+        robot: Robot | str | Path,
         *,
         delta: float | None = None,
         box: Any = None,
@@ -165,7 +174,7 @@ class ArmSetup:
 
     # ------------------------------------------------------------------ model
     @property
-    def box(self) -> Any:
+    def box(self) -> StateBox:
         """The state box of the sector model (``StateBox.from_robot`` unless given)."""
         if self._box is None:
             from nfdi.fuzzy import StateBox
@@ -174,11 +183,11 @@ class ArmSetup:
         return self._box
 
     @property
-    def model(self) -> Any:
+    def model(self) -> SectorModel:
         """The sector model at δ (extracted on first use, then cached)."""
         return self.model_at(self.delta)
 
-    def model_at(self, delta: float) -> Any:
+    def model_at(self, delta: float) -> SectorModel:
         """The sector model at another period δ (for controllers that run faster): the first
         model extracted (or loaded), re-timed."""
         key = round(float(delta), 12)
@@ -220,7 +229,7 @@ class ArmSetup:
         return model
 
     def priors(self, kind: str | None = None, *, fraction: float | None = None,
-               seed: int | None = None, delta: float | None = None) -> Any:
+               seed: int | None = None, delta: float | None = None) -> RuleBase:
         """DNF priors (:data:`PRIOR_KINDS`; default the setup's) of the model at δ.
 
         Physical priors are fitted once per (fraction, seed) on the first model and re-timed.
@@ -245,7 +254,8 @@ class ArmSetup:
             self._physical[(fraction, seed)] = first.physical_priors(fraction, seed)
         return self._physical[(fraction, seed)]
 
-    def perturbed_robot(self, seed: int | None = None, fraction: float | None = None) -> Any:
+    def perturbed_robot(self, seed: int | None = None, fraction: float | None = None
+                        ) -> Robot:
         """``robot.perturbed(fraction, seed)`` (cached): what an imprecise model knows."""
         key = (self.fraction if fraction is None else float(fraction),
                self.seed if seed is None else int(seed))
@@ -307,7 +317,7 @@ class ArmSetup:
         return np.concatenate([q0, np.asarray(v0)])
 
     def scenario(self, duration: float | None = None, *, reference: Any = None,
-                 experiment: int | None = None, **fields: Any) -> Any:
+                 experiment: int | None = None, **fields: Any) -> Scenario:
         """A :class:`~nfdi.sim.Scenario` on this arm.
 
         Args:
@@ -348,7 +358,7 @@ class ArmSetup:
 
     # ------------------------------------------------------------------ runs
     def controller(self, name: str = "dnf", *, seed: int | None = None,
-                   scenario: Any = None, **overrides: Any) -> Any:
+                   scenario: Scenario | None = None, **overrides: Any) -> Controller:
         """A controller by registered name (:func:`nfdi.study.registry.available_controllers`)
         with this arm's presets; ``overrides`` replace any factory keyword."""
         from nfdi.study.registry import build_controller
@@ -357,7 +367,7 @@ class ArmSetup:
 
     def simulate(
         self,
-        controller: Any = "dnf",
+        controller: str | Controller = "dnf",
         duration: float = 5.0,
         reference: Any = None,
         *,
@@ -366,7 +376,7 @@ class ArmSetup:
         plant: Any = None,
         progress: bool = False,
         **scenario_fields: Any,
-    ) -> Any:
+    ) -> Result:
         """Simulate a controller (a registered name or a Controller) on this arm.
 
         Args:

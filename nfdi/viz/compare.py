@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from collections import Counter
 from collections.abc import Mapping, Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from matplotlib.figure import Figure
 
@@ -25,6 +25,9 @@ from nfdi.viz.diagnostics import diagnostics_figure
 from nfdi.viz.plots import comparison_figure, paper_figure, torque_figure
 from nfdi.viz.runs import controller_name
 
+if TYPE_CHECKING:  # annotations only
+    from nfdi.sim.result import Result
+
 __all__ = ["KINDS", "compare", "plot", "run_labels"]
 
 #: What a figure draws → the function drawing it.
@@ -32,7 +35,7 @@ KINDS = {"errors": paper_figure, "positions": comparison_figure, "torques": torq
          "diagnostics": diagnostics_figure}
 
 
-def plot(results: Any, kind: str = "errors", **options: Any) -> Figure:
+def plot(results: Result | Mapping[str, Result], kind: str = "errors", **options: Any) -> Figure:
     """The ``kind`` figure of a Result or a ``{label: Result}`` mapping.
 
     Args:
@@ -48,7 +51,7 @@ def plot(results: Any, kind: str = "errors", **options: Any) -> Figure:
     return KINDS[kind](results, **options)
 
 
-def run_labels(results: Sequence[Any]) -> list[str]:
+def run_labels(results: Sequence[Result]) -> list[str]:
     """A label per run: its controller name, then its δ where names repeat, then ``#k``."""
     names = [controller_name(r) or f"run {i + 1}" for i, r in enumerate(results)]
     counts = Counter(names)
@@ -65,7 +68,7 @@ def run_labels(results: Sequence[Any]) -> list[str]:
     return out
 
 
-def compare(results: Sequence[Any] | Mapping[str, Any], kind: str = "errors", *,
+def compare(results: Sequence[Result] | Mapping[str, Result], kind: str = "errors", *,
             labels: Sequence[str] | None = None, **options: Any) -> Figure:
     """Several runs overlaid in one figure, each in its controller's style.
 

@@ -8,7 +8,7 @@ split u = u_Ic + u_Ia + u_p + u_n (u_I = u_Ic + u_Ia; older results: ``u_I``, ``
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from matplotlib.figure import Figure
@@ -16,6 +16,9 @@ from matplotlib.figure import Figure
 from nfdi.errors import ConfigError, ShapeError
 from nfdi.viz import style
 from nfdi.viz.runs import as_runs, check_runs, joint_names, resolve_window, run_title
+
+if TYPE_CHECKING:  # annotations only
+    from nfdi.sim.result import Result
 
 __all__ = ["DIAGNOSTIC_PANELS", "diagnostics_figure"]
 
@@ -44,7 +47,7 @@ def _split_keys(diags: dict[str, Any]) -> list[str]:
     return split
 
 
-def diagnostics_figure(result: Any, window: str = "auto", *, title: str | None = None) -> Figure:
+def diagnostics_figure(result: Result, window: str = "auto", *, title: str | None = None) -> Figure:
     """DNF internals over time: ‖Ŵ‖ (per joint), p, h and, per joint, the torque split.
 
     Panels are drawn for the keys present in ``result.diagnostics`` (see the module

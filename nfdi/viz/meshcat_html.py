@@ -30,7 +30,7 @@ import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import meshcat
 import meshcat.geometry as mg
@@ -51,6 +51,10 @@ from nfdi.viz.framing import camera_pose, grid_step, ground_grid, set_camera, wo
 from nfdi.viz.meshes import confine_source
 from nfdi.viz.recorder import RecordingWindow
 from nfdi.viz.traces import ee_path, tube, tube_radius
+
+if TYPE_CHECKING:  # annotations only
+    from nfdi.robot import Robot
+    from nfdi.sim.result import Result
 
 __all__ = [
     "DEFAULT_MAX_BYTES",
@@ -88,7 +92,7 @@ class Snapshot:
     duration: float
 
 
-def robot_from_result(result: Any, *, package_dirs: Sequence[str | Path] = ()) -> Any:
+def robot_from_result(result: Result, *, package_dirs: Sequence[str | Path] = ()) -> Robot:
     """Rebuild the robot of a Result from the source stored in ``result.meta``.
 
     Mesh roots never come from the file: shipped and example-robot-data robots are rebuilt
@@ -246,9 +250,9 @@ def _animation(vis: meshcat.Visualizer, fps: float, nodes: list[tuple[ArmNodes, 
 
 
 def snapshot_html(
-    result_or_robot: Any,
+    result_or_robot: Result | Robot,
     *,
-    robot: Any = None,
+    robot: Robot | None = None,
     q: np.ndarray | None = None,
     fps: float = 30.0,
     ghost: bool = True,
@@ -398,10 +402,10 @@ _OVERLAY_JS = """(function (d) {
 
 
 def snapshot(
-    result_or_robot: Any,
+    result_or_robot: Result | Robot,
     path: str | Path,
     *,
-    robot: Any = None,
+    robot: Robot | None = None,
     q: np.ndarray | None = None,
     fps: float = 30.0,
     ghost: bool = True,

@@ -11,6 +11,7 @@ theme:
   font: false
   features:
     - content.code.copy
+    - toc.integrate   # the page's contents in the left sidebar: a wider content column
 extra:
   generator: false
 nav:

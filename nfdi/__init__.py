@@ -8,8 +8,9 @@ From a URDF to an exact Takagi–Sugeno model, the DNF controller of Sun, Li, Li
     result = arm.simulate("dnf", duration=3.0)
     print(result.metrics())
 
-The names below are imported on first use (PEP 562), so ``import nfdi.sim`` loads neither
-the study layer nor matplotlib.
+The names below, and the subpackages (``nfdi.viz.compare``, ``nfdi.sim.Result``, …), are
+imported on first use (PEP 562), so ``import nfdi.sim`` loads neither the study layer nor
+matplotlib.
 """
 
 from __future__ import annotations
@@ -35,11 +36,16 @@ _EXPORTS: dict[str, str] = {
     "extract_sector_model": "nfdi.fuzzy.extract",
 }
 
+#: Subpackages reachable as attributes after ``import nfdi`` (imported on first use).
+_SUBPACKAGES = ("robot", "fuzzy", "control", "sim", "viz", "study")
+
 __all__ = [*sorted(_EXPORTS), "__version__"]
 
 
 def __getattr__(name: str) -> Any:
     module = _EXPORTS.get(name)
+    if module is None and name in _SUBPACKAGES:
+        return importlib.import_module(f"nfdi.{name}")
     if module is None:
         raise AttributeError(f"module 'nfdi' has no attribute {name!r}")
     value = getattr(importlib.import_module(module), name)

@@ -3,9 +3,10 @@
 ``simulate(plant, controller, scenario)`` lets the plant (a Robot with nfdi's RK4 over
 Pinocchio's ABA, or :class:`MuJoCoPlant`) integrate at a fine step, samples the controller
 every δ with zero-order hold, saturates, adds disturbances and payload changes, and returns a
-:class:`Result`; :mod:`nfdi.sim.metrics` turns it into numbers. ``simulate_many(plant,
-controllers, scenario)`` (:mod:`nfdi.sim.batch`) runs K controllers on one arm in lock-step,
-the K plants batched through Pinocchio's ``abaInParallel``.
+:class:`Result`; ``result.metrics()`` turns it into numbers (a typed :class:`Metrics`,
+:mod:`nfdi.sim.metrics`) and ``result.plot()`` into a figure (:mod:`nfdi.viz`).
+``simulate_many(plant, controllers, scenario)`` (:mod:`nfdi.sim.batch`) runs K controllers on
+one arm in lock-step, the K plants batched through Pinocchio's ``abaInParallel``.
 """
 
 # The old module name nfdi.sim.simulate (an alias of nfdi.sim.closed_loop) is loaded first,
@@ -26,6 +27,7 @@ from nfdi.sim.reference import (
     SinusoidReference,
 )
 from nfdi.sim.result import Result
+from nfdi.sim.run_metrics import Metrics
 from nfdi.sim.scenario import Disturbance, PayloadChange, Scenario, paper_experiment
 from nfdi.sim.tabulated import TabulatedReference
 
@@ -33,6 +35,7 @@ __all__ = [
     "CallableReference",
     "Disturbance",
     "JointFriction",
+    "Metrics",
     "MinimumJerkReference",
     "MuJoCoPlant",
     "PaperReference",

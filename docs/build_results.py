@@ -19,7 +19,9 @@ preceded by the command that produced the data and its date:
 
 ``--check`` re-renders and compares with the committed page, ignoring the dates (a clone
 without git history has none): CI cannot rerun the benchmarks, but a page can never drift
-from its data. tests/docs/test_build_results.py runs it.
+from its data. It also checks the reproduction figures against the hash of their inputs
+recorded by ``--collect`` (``docs/figure_inputs.py``: the data and the drawing code; a
+changed figure style makes them stale). tests/docs/test_build_results.py runs it.
 """
 
 from __future__ import annotations
@@ -319,8 +321,20 @@ def normalized(text: str) -> str:
     return DATE_RE.sub(r"\1 DATE", text)
 
 
+def _figure_inputs() -> Any:
+    """docs/figure_inputs.py as a module (docs/ is not a package)."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("figure_inputs",
+                                                  ROOT / "docs" / "figure_inputs.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
 def collect() -> None:
-    """Run ``nfdi reproduce``; store its metrics with command and date, and its figures."""
+    """Run ``nfdi reproduce``; store its metrics with command and date, and its figures (with
+    the hash of their inputs)."""
     with tempfile.TemporaryDirectory() as tmp:
         cmd = [sys.executable, "-m", "nfdi", "reproduce", "--out", tmp]
         subprocess.run(cmd, cwd=ROOT, check=False)
@@ -337,6 +351,9 @@ def collect() -> None:
         REPRODUCE_FIGURES.mkdir(parents=True, exist_ok=True)
         for stem in FIGURES:
             shutil.copy(Path(tmp) / f"{stem}.png", REPRODUCE_FIGURES / f"{stem}.png")
+    figures = _figure_inputs()
+    figures.record({f: spec for f, spec in figures.FIGURES.items()
+                    if spec[1] == figures.REPRODUCE_COMMAND})
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -361,6 +378,11 @@ def main(argv: list[str] | None = None) -> int:
         else:
             page.write_text(text, encoding="utf-8")
             print(f"wrote {name}")
+    if args.check:
+        figures = _figure_inputs()
+        for line in figures.stale():
+            print(line)
+            stale += 1
     return 1 if stale else 0
 
 

@@ -17,9 +17,9 @@ and ``q_d`` (K+1, n); torque figures ``u`` (K, n); ``meta["joint_names"]`` label
 from __future__ import annotations
 
 import textwrap
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from matplotlib.figure import Figure
@@ -39,6 +39,9 @@ from nfdi.viz.runs import (
     resolve_window,
     run_title,
 )
+
+if TYPE_CHECKING:  # annotations only
+    from nfdi.sim.result import Result
 
 __all__ = [
     "WINDOWS",
@@ -148,7 +151,7 @@ def _zoomable(curves: list, t_zoom: float) -> bool:
 
 
 def paper_figure(
-    results: Any,
+    results: Result | Mapping[str, Result],
     window: str = "auto",
     *,
     title: str | None = None,
@@ -209,7 +212,7 @@ def paper_figure(
         ax.axhline(0.0, **style.ZERO.kwargs())
         _fit_y(ax, [e[:, j] for _, e, _ in (kept or [c[1:] for c in curves])])
     axes[0].set_xlim(win.start, win.end)
-    _shade(axes, spans)
+    _shade(axes, [(a, b) for a, b in spans if b > win.start and a < win.end])
     _mark_divergence(axes, runs, styles, win)
     axes[-1].set_xlabel("t [s]")
     if zoomed:
@@ -245,8 +248,9 @@ def _draw_zoom(zooms: list, curves: list, t_zoom: float, win: Window,
     zooms[-1].set_xlabel("t [s]")
 
 
-def torque_figure(results: Any, window: str = "auto", *, title: str | None = None,
-                  limits: Any = None, duration: float | None = None) -> Figure:
+def torque_figure(results: Result | Mapping[str, Result], window: str = "auto", *,
+                  title: str | None = None, limits: float | Sequence[float] | None = None,
+                  duration: float | None = None) -> Figure:
     """Applied torques u_l (commanded, after saturation) per joint, with the effort limits.
 
     The limits ±τ̄_l are dashed lines: ``limits`` (a number or (n,)) when given, else the
@@ -300,8 +304,8 @@ def _draw_limits(axes: list, limits: np.ndarray | None, clipped: bool) -> None:
             first = False
 
 
-def comparison_figure(results: Any, window: str = "auto", *, title: str | None = None,
-                      duration: float | None = None) -> Figure:
+def comparison_figure(results: Result | Mapping[str, Result], window: str = "auto", *,
+                      title: str | None = None, duration: float | None = None) -> Figure:
     """Positions q_l of several runs overlaid on the desired q_d,l (from the first), per joint.
 
     Args:

@@ -50,11 +50,13 @@ class Window:
 
     @property
     def text(self) -> str:
-        """``"first 40 s"``, ``"last 10 s (50–60 s)"``, ``"whole run (0–2 s)"``."""
+        """``"first 40 s"``, ``"last 10 s (50–60 s)"``, ``"whole run (0–2 s)"`` — a run
+        shorter than the paper's window is its whole run."""
         span = f"{self.start:g}–{self.end:g} s"
-        if self.name == "first40":
+        length = self.end - self.start
+        if self.name == "first40" and length >= 40.0 - 1e-9:
             return "first 40 s"
-        if self.name == "last10":
+        if self.name == "last10" and length >= 10.0 - 1e-9:
             return f"last 10 s ({span})"
         return f"whole run ({span})"
 

@@ -148,7 +148,7 @@ def controller_style(name: str) -> LineStyle:
     linestyle = VARIANT_LINESTYLES.get(variant, (0, (3, 1, 1, 1, 1, 1)))
     family = _family(base)
     if family in HIGHLIGHTED:
-        return LineStyle(color, linestyle, 2.2, 4.0)
+        return LineStyle(color, linestyle, 1.9, 4.0)
     return LineStyle(color, linestyle)
 
 

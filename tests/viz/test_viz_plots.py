@@ -124,7 +124,9 @@ def test_paper_figure_shades_disturbance_and_zooms(two_link):
     assert zoom.get_xlim() == pytest.approx((15.0, 40.0))
     x, _ = zoom.get_lines()[0].get_data()
     assert x.min() >= 15.0
-    assert len(paper_figure(r, window="last10").axes) == 2
+    last10 = paper_figure(r, window="last10")  # [50, 60] s: no disturbance, none in the legend
+    assert len(last10.axes) == 2
+    assert [t.get_text() for t in last10.legends[0].get_texts()] == ["synthetic"]
 
 
 def test_diagnostics_split_is_not_flattened_by_the_initial_transient(two_link):
@@ -146,6 +148,7 @@ def test_short_run_window_and_zoom_follow_its_length(two_link):
     fig = paper_figure(r)
     assert "whole run (0–2 s)" in fig._suptitle.get_text()
     assert "40" not in fig._suptitle.get_text()
+    assert "whole run (0–2 s)" in paper_figure(r, window="first40")._suptitle.get_text()
     assert fig.axes[0].get_xlim() == pytest.approx((0.0, 2.0))
     zoom = fig.axes[2]
     assert zoom.get_xlim() == pytest.approx((1.0, 2.0)) and zoom.get_ylabel()

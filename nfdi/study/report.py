@@ -8,8 +8,8 @@
 - :func:`write_paper_figures`: the paper's Figs. 1–4 (first 40 s and last 10 s of each
   experiment) with DNF and the DNN baseline overlaid. The windows are taken from the
   *planned* duration T ([0, 40] and [T − 10, T]); a diverged run is drawn until it diverged,
-  marked "(diverged at t = …)" in the legend, and the axis limits come from the runs that did
-  not diverge.
+  marked on the axes and "(diverged at t = …)" in the legend, and the axis limits come from
+  the runs that did not diverge; every run in its controller's style (:mod:`nfdi.viz.style`).
 """
 
 from __future__ import annotations
@@ -237,9 +237,10 @@ def write_paper_figures(out_dir: str | Path, experiments: Iterable[int] = (1, 2)
                 if (path := out / "runs" / f"exp{exp}-{key}.npz").exists()}
         if not runs:
             continue
+        arm = next(iter(runs.values())).meta.get("plant_name", "two_link")
         for window in ("first40", "last10"):
             no = _FIG_NO[(exp, window)]
-            title = (f"Fig. {no}: experiment {exp}, tracking errors, "
+            title = (f"Fig. {no} — {arm}, experiment {exp}: tracking errors, "
                      + ("first 40 s" if window == "first40" else "last 10 s"))
             files += _figure(runs, window, duration, title,
                              out / f"fig{no}_exp{exp}_{window}")

@@ -198,7 +198,8 @@ def _build_scene(robot: Any, q_frames: np.ndarray, qd_frames: np.ndarray | None,
     allpts = np.concatenate(pts + [p.T.astype(float) for p in paths.values()])
     radius = tube_radius(allpts)
     for key, path in paths.items():
-        mesh = tube(path, radius, _ACTUAL_TRACE if key == "actual" else _DESIRED_TRACE)
+        mesh = (tube(path, radius, _ACTUAL_TRACE) if key == "actual" else
+                tube(path, 2.0 * radius, _DESIRED_TRACE, opacity=0.22))
         if mesh is not None:
             vis[f"nfdi/traces/{key}"].set_object(mesh)
     vis["nfdi/ground"].set_object(mg.LineSegments(mg.PointsGeometry(ground_grid(allpts)),
@@ -300,7 +301,7 @@ def snapshot_html(
     if ghost and qd_frames is not None:
         caption += "   solid: actual; green ghost and outline: desired"
     if q_trace is not None:
-        caption += "   tubes: end-effector path (orange actual, green desired)"
+        caption += "   tubes: end-effector path (orange actual inside a green sleeve: desired)"
     caption += f"   ground grid: {step:g} m"
     if result is not None and len(q_frames) > 1:
         script += "\n" + overlay_script(result, list(robot.joint_names), error_bars=error_bars)

@@ -275,11 +275,15 @@ def torque_figure(results: Result | Mapping[str, Result], window: str = "auto", 
     styles = _styles(runs)
     fig, axes, _ = _figure(n, _title(title, runs, "joint torques", win))
     for (label, r), st in zip(runs.items(), styles, strict=True):
-        t = np.asarray(r.t, dtype=float)[:-1]  # u(k) is held over [t_k, t_k+1)
-        mask = win.mask(t)
-        t_u, u = _finite_rows(t[mask], np.asarray(r.u, dtype=float)[mask])
+        t = np.asarray(r.t, dtype=float)  # u(k) is held over [t_k, t_k+1): K + 1 edges
+        u = np.asarray(r.u, dtype=float)
+        held = np.vstack([u, u[-1:]]) if u.shape[0] else np.zeros((0, n))
+        mask = win.mask(t[: held.shape[0]])
+        t_u, u_held = _finite_rows(t[: held.shape[0]][mask], held[mask])
+        extra = {"marker": "o", "markersize": 3} if t_u.size < 12 else {}
         for j, ax in enumerate(axes):
-            ax.step(t_u, u[:, j], where="post", label=_label(label, r), **st.kwargs())
+            ax.step(t_u, u_held[:, j], where="post", label=_label(label, r), **st.kwargs(),
+                    **extra)
     _draw_limits(axes, *effort_limits(next(iter(runs.values())), limits))
     for j, ax in enumerate(axes):
         ax.set_ylabel(style.torque_label(j + 1, names[j]))

@@ -156,7 +156,8 @@ body {{ margin: 0; }}
 #meshcat-pane {{ width: 100vw; height: 100vh; overflow: hidden; }}
 #nfdi-caption {{ position: absolute; left: 8px; bottom: 8px; padding: 4px 8px;
   font: 13px sans-serif; color: #222; background: rgba(255, 255, 255, 0.75);
-  border-radius: 4px; white-space: pre; pointer-events: none; }}
+  border-radius: 4px; white-space: pre-wrap; max-width: calc(100vw - 32px);
+  pointer-events: none; }}
 </style>
 </head>
 <body>

@@ -126,9 +126,21 @@ def parse_controller_name(name: str) -> tuple[str, str]:
     return (f"{base} (hand)" if hand else base), variant
 
 
+def _known(base: str) -> str | None:
+    """The known base a name derives from: itself, else its longest known ``-``-prefix
+    (``dnf-panda`` → ``dnf``, ``pd-soft`` → ``pd``), else None."""
+    parts = base.split("-")
+    for k in range(len(parts), 0, -1):
+        head = "-".join(parts[:k])
+        if head in _COLORS:
+            return head
+    return None
+
+
 def _family(base: str) -> str | None:
+    known = _known(base)
     for family, members in FAMILIES.items():
-        if base in members:
+        if known in members:
             return family
     return None
 
@@ -136,13 +148,14 @@ def _family(base: str) -> str | None:
 def controller_style(name: str) -> LineStyle:
     """The style of a row named ``name`` (a controller name, possibly with a variant suffix).
 
-    Known bases take their family's shade (:data:`FAMILIES`); others a spare colour chosen by
-    a CRC-32 of the base name (stable everywhere). The variant picks the line style
+    Known bases take their family's shade (:data:`FAMILIES`), as do names that extend one
+    (``dnf-panda`` is drawn as ``dnf``); others a spare colour chosen by a CRC-32 of the base
+    name (stable everywhere). The variant picks the line style
     (:data:`VARIANT_LINESTYLES`; an unknown suffix is dash-dot-dotted). DNF rows are bold
     and on top.
     """
     base, variant = parse_controller_name(name)
-    color = _COLORS.get(base)
+    color = _COLORS.get(_known(base) or "")
     if color is None:
         color = SPARE_COLORS[zlib.crc32(base.encode("utf-8")) % len(SPARE_COLORS)]
     linestyle = VARIANT_LINESTYLES.get(variant, (0, (3, 1, 1, 1, 1, 1)))

@@ -2,7 +2,9 @@
 
 A path (3, K) becomes a triangle-mesh tube of :data:`TUBE_SIDES` sides around it, its radius
 a fraction of the scene's size, so that it is as visible as the arm whatever the browser
-(``LineBasicMaterial.linewidth`` is ignored by WebGL on most platforms). The path is thinned
+(``LineBasicMaterial.linewidth`` is ignored by WebGL on most platforms). The desired path is
+a wider translucent sleeve around the actual one (opaque), as the desired arm is a
+translucent ghost around the actual arm: where the arm tracks, both show. The path is thinned
 to at most :data:`TUBE_POINTS` points first (bytes: 12 per vertex, 6 per face).
 """
 
@@ -67,8 +69,12 @@ def _frames(pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return normal, np.cross(tangent, normal)
 
 
-def tube(path: np.ndarray, radius: float, color: int) -> mg.Mesh | None:
-    """A tube mesh of ``radius`` (m) around ``path`` (3, K), or None for a path of one point."""
+def tube(path: np.ndarray, radius: float, color: int, opacity: float = 1.0) -> mg.Mesh | None:
+    """A tube mesh of ``radius`` (m) around ``path`` (3, K), or None for a path of one point.
+
+    With ``opacity`` < 1 the tube is a translucent sleeve: a thinner opaque tube inside it
+    (the actual path inside the desired one, where the arm tracks) stays visible.
+    """
     pts = _thinned(path)
     if len(pts) < 2:
         return None
@@ -83,5 +89,6 @@ def tube(path: np.ndarray, radius: float, color: int) -> mg.Mesh | None:
     c, d = a + TUBE_SIDES, b + TUBE_SIDES
     faces = np.concatenate([np.stack([a, b, d], -1).reshape(-1, 3),
                             np.stack([a, d, c], -1).reshape(-1, 3)])
-    return mg.Mesh(CompactMeshGeometry(vertices.astype(np.float32), faces),
-                   mg.MeshPhongMaterial(color=color, side=2))
+    material = (mg.MeshPhongMaterial(color=color) if opacity >= 1.0 else
+                mg.MeshPhongMaterial(color=color, transparent=True, opacity=opacity))
+    return mg.Mesh(CompactMeshGeometry(vertices.astype(np.float32), faces), material)

@@ -121,6 +121,9 @@ def test_compute_metrics_is_result_metrics_typed():
     np.testing.assert_allclose(m.recovery_time, [0.0, 0.0])
     with pytest.raises(TypeError, match=r"use m\.rms instead of m\['rms'\].*to_dict"):
         m["rms"]
+    never = compute_metrics(synthetic(np.full((101, 2), 0.5))[0])  # |e| > 0.02 rad throughout
+    assert np.isnan(never.settling_time).all()
+    assert "settling [s]      [—, —]" in str(never)  # a missing figure reads —, not nan
 
 
 def test_dnf_state_error_from_x_hat_diagnostics():

@@ -255,5 +255,5 @@ def test_world_axes_hidden_and_traces_are_tubes(ur5):
     for c in traces:
         obj = c["object"]["object"]
         assert obj["type"] == "Mesh"
-    assert "tubes: end-effector path (orange actual, green desired)" in page
+    assert "tubes: end-effector path (orange actual inside a green sleeve: desired)" in page
     assert re.search(r"ground grid: [\d.]+ m", page)

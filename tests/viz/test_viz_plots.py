@@ -59,12 +59,13 @@ def test_results_with_different_joint_counts_are_refused(two_link, ur5):
 
 
 def test_torque_figure_steps_u(runs):
-    """Torque figure: one axis per joint, u held over each period."""
+    """Torque figure: one axis per joint, u(k) held over [t_k, t_k+1) up to the last instant."""
     fig = torque_figure(runs)
     assert len(fig.axes) == 2
     x, y = fig.axes[0].get_lines()[0].get_data()
-    np.testing.assert_allclose(x, runs["DNF"].t[:-1])
-    np.testing.assert_allclose(y, runs["DNF"].u[:, 0])
+    np.testing.assert_allclose(x, runs["DNF"].t)
+    np.testing.assert_allclose(y[:-1], runs["DNF"].u[:, 0])
+    assert y[-1] == y[-2]  # the last torque, held to the end
 
 
 def test_diagnostics_figure_panels(two_link):

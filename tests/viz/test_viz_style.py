@@ -70,6 +70,7 @@ def test_names_parse_case_and_qualifiers_away():
 def test_unknown_names_are_stable_and_a_figure_never_repeats_a_style():
     """An unknown name's style is the same every call; a figure's rows never coincide."""
     assert controller_style("my-ctrl") == controller_style("my-ctrl")
+    assert controller_style("dnf-panda") == controller_style("dnf")  # a named DNF is a DNF
     styles = styles_for(["DNF", "DNF", "a", "b", "c"])
     assert len({(s.color, s.linestyle) for s in styles}) == 5
     hinted = styles_for(["DNN (δ = 20 ms)", "DNN (δ = 1 ms)"], ["dnn", "dnn-1ms"])

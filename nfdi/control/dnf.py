@@ -43,7 +43,7 @@ from __future__ import annotations
 
 import math
 import warnings
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from scipy.linalg import get_blas_funcs
@@ -71,6 +71,9 @@ from nfdi.control.dnf_layout import (
 from nfdi.control.gains import DNFGains
 from nfdi.errors import ConfigError, ShapeError
 from nfdi.fuzzy.rules import RuleBase
+
+if TYPE_CHECKING:  # annotations only
+    from nfdi.fuzzy.model import SectorModel
 
 __all__ = ["DIAGNOSTIC_KEYS", "LAW_VERSION", "DNFController", "regressor_vector",
            "weights_to_paper_layout"]
@@ -133,8 +136,8 @@ class DNFController(DNFReadouts, Controller):
 
     def __init__(
         self,
-        model: Any,
-        priors: Any,
+        model: SectorModel,
+        priors: RuleBase,
         gains: DNFGains | None = None,
         *,
         W0: np.ndarray | None = None,

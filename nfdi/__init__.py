@@ -13,10 +13,8 @@ imported on first use (PEP 562), so ``import nfdi.sim`` loads neither the study 
 matplotlib.
 """
 
-from __future__ import annotations
-
-import importlib
-from typing import Any
+import importlib as _importlib
+from typing import Any as _Any
 
 __version__ = "0.1.0"
 
@@ -42,16 +40,17 @@ _SUBPACKAGES = ("robot", "fuzzy", "control", "sim", "viz", "study")
 __all__ = [*sorted(_EXPORTS), "__version__"]
 
 
-def __getattr__(name: str) -> Any:
+def __getattr__(name: str) -> _Any:
     module = _EXPORTS.get(name)
     if module is None and name in _SUBPACKAGES:
         return importlib.import_module(f"nfdi.{name}")
     if module is None:
         raise AttributeError(f"module 'nfdi' has no attribute {name!r}")
-    value = getattr(importlib.import_module(module), name)
+    value = getattr(_importlib.import_module(module), name)
     globals()[name] = value
     return value
 
 
 def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_EXPORTS))
+    """The public names and the sub-packages imported so far (no helpers of this module)."""
+    return sorted({*__all__, *(k for k in globals() if not k.startswith("_"))})

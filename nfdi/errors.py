@@ -25,6 +25,15 @@ The hierarchy::
     ├── OutputError              an output folder that cannot be used (a file, read-only,
     │                            another study writing to it)
     └── DivergenceError          a closed loop diverged (carries the partial result)
+
+Warnings nfdi issues on purpose derive from :class:`NfdiWarning` (a ``UserWarning``), one
+line each, naming what is wrong (a joint, a number, a limit); the ``nfdi`` command prints
+each as one line ``nfdi <command>: warning: …`` without a source line::
+
+    NfdiWarning
+    ├── StateBoxWarning          a state outside the sector model's box (the DNF controller;
+    │                            also a RuntimeWarning)
+    └── DivergenceWarning        a run that diverged, returned (ArmSetup.simulate)
 """
 
 from __future__ import annotations
@@ -34,17 +43,20 @@ from typing import Any
 __all__ = [
     "ConfigError",
     "DivergenceError",
+    "DivergenceWarning",
     "ExtractionError",
     "InvalidChoiceError",
     "MissingLimitError",
     "ModelMismatchError",
     "NfdiError",
+    "NfdiWarning",
     "NonFiniteStateError",
     "NotSerialChainError",
     "OutputError",
     "RobotNotFoundError",
     "SerializationError",
     "ShapeError",
+    "StateBoxWarning",
     "UnknownFrameError",
     "UnknownJointError",
     "UnknownLinkError",
@@ -72,15 +84,20 @@ class RobotNotFoundError(NfdiError, KeyError):
     Attributes:
         name: the name asked for (None when raised with a message only).
         available: the valid names (empty when not listed).
+        suggestions: the valid names closest to ``name`` ("did you mean"), best first.
     """
 
     def __init__(self, message_or_name: str, available: Any = None, *,
-                 where: str = "example-robot-data"):
+                 where: str = "example-robot-data has", suggestions: Any = (),
+                 what: str = "valid names are", hint: str = ""):
         self.name = message_or_name if available is not None else None
         self.available = tuple(available) if available is not None else ()
+        self.suggestions = tuple(suggestions)
         if available is not None:
-            message_or_name = (f"{where} has no robot '{message_or_name}'; valid names are: "
-                               f"{_listing(self.available)}")
+            guess = (f" (did you mean {' or '.join(self.suggestions)}?)" if self.suggestions
+                     else "")
+            message_or_name = (f"{where} no robot '{message_or_name}'{guess}; {what}: "
+                               f"{_listing(self.available)}{hint}")
         super().__init__(message_or_name)
 
     def __str__(self) -> str:  # KeyError would quote the message
@@ -169,6 +186,33 @@ class InvalidChoiceError(ConfigError):
     def __init__(self, parameter: str, value: Any, choices: Any):
         self.parameter, self.value, self.choices = parameter, value, tuple(choices)
         super().__init__(f"{parameter} must be one of {_listing(self.choices)}; got {value!r}")
+
+
+class NfdiWarning(UserWarning):
+    """Base class of every warning nfdi issues on purpose (one line, naming the problem)."""
+
+
+class StateBoxWarning(NfdiWarning, RuntimeWarning):
+    """The first state of a run outside the sector model's box (the DNF controller).
+
+    Attributes:
+        step: the controller step k.
+        joint: the joint's name (or index).
+        quantity: ``"position"`` or ``"velocity"``.
+        value: the state entry.
+        bounds: (lower, upper) of the box on that entry.
+    """
+
+    def __init__(self, message: str, *, step: int = -1, joint: Any = None,
+                 quantity: str = "", value: float = float("nan"),
+                 bounds: tuple[float, float] = (float("nan"), float("nan"))):
+        super().__init__(message)
+        self.step, self.joint, self.quantity = step, joint, quantity
+        self.value, self.bounds = value, bounds
+
+
+class DivergenceWarning(NfdiWarning):
+    """A run that diverged and was returned rather than raised (``on_divergence="return"``)."""
 
 
 class ExtractionError(NfdiError, RuntimeError):

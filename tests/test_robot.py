@@ -298,8 +298,9 @@ def test_unknown_locked_joint(two_link):
 
 
 def test_unknown_example_name_lists_valid_ones():
-    """An unknown example-robot-data name lists the valid names."""
-    with pytest.raises(RobotNotFoundError, match="valid names are: .*ur5"):
+    """An unknown example-robot-data name suggests the closest arm and lists the usable ones."""
+    with pytest.raises(RobotNotFoundError, match=r"'ur55' \(did you mean ur5\?\); the arms "
+                       "nfdi can use are: .*ur5"):
         Robot.from_example("ur55")
 
 

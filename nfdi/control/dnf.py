@@ -56,7 +56,7 @@ from nfdi.control.dnf_checks import (
     checked_state,
     checked_weights,
     model_box,
-    outside_box_message,
+    outside_box_warning,
     premise_bounds,
     refused_step,
 )
@@ -242,8 +242,7 @@ class DNFController(DNFReadouts, Controller):
         if self._outside > 1:
             return
         names = getattr(getattr(self.model, "robot", None), "joint_names", None)
-        warnings.warn(outside_box_message(k, x, self._box, names), RuntimeWarning,
-                      stacklevel=3)
+        warnings.warn(outside_box_warning(k, x, self._box, names), stacklevel=3)
 
     def notify_saturation(self, saturated: bool) -> None:
         """Record whether u(k) was clipped; with anti-windup the next update is skipped."""

@@ -18,6 +18,7 @@ from nfdi.errors import (
     ExtractionError,
     ModelMismatchError,
     NonFiniteStateError,
+    StateBoxWarning,
     WrongShapeError,
 )
 
@@ -29,6 +30,7 @@ __all__ = [
     "checked_weights",
     "model_box",
     "outside_box_message",
+    "outside_box_warning",
     "premise_bounds",
     "refused_step",
 ]
@@ -153,16 +155,24 @@ def refused_step(k: int, vectors: dict[str, Any]) -> NonFiniteStateError:
     )
 
 
-def outside_box_message(k: int, x: np.ndarray, box: Any, joint_names: Any) -> str:
+def outside_box_warning(k: int, x: np.ndarray, box: Any, joint_names: Any) -> StateBoxWarning:
     """The warning of the first state of a run outside the model's box (which entry, where)."""
     n = len(box) // 2
     i = next(i for i, (v, (lo, hi)) in enumerate(zip(x.tolist(), box, strict=True))
              if not lo <= v <= hi)
     j = i % n
-    joint = f"joint '{joint_names[j]}'" if joint_names is not None else f"joint {j}"
+    joint = joint_names[j] if joint_names is not None else j
     what = "position" if i < n else "velocity"
     lo, hi = box[i]
-    return (f"DNFController.step(k={k}): the state is outside the model's state box "
-            f"({joint} {what} {x[i]:.6g} ∉ [{lo:.6g}, {hi:.6g}]); the sector model holds only "
-            "inside it (θ is clipped there), so tracking may degrade. Counted in "
-            "diagnostics()['outside_box']; warned once per run")
+    label = f"joint '{joint}'" if joint_names is not None else f"joint {j}"
+    return StateBoxWarning(
+        f"DNFController.step(k={k}): the state is outside the model's state box "
+        f"({label} {what} {x[i]:.6g} ∉ [{lo:.6g}, {hi:.6g}]); the sector model holds only "
+        "inside it (θ is clipped there), so tracking may degrade. Counted in "
+        "diagnostics()['outside_box']; warned once per run",
+        step=k, joint=joint, quantity=what, value=float(x[i]), bounds=(float(lo), float(hi)))
+
+
+def outside_box_message(k: int, x: np.ndarray, box: Any, joint_names: Any) -> str:
+    """The text of :func:`outside_box_warning`."""
+    return str(outside_box_warning(k, x, box, joint_names))

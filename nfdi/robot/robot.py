@@ -37,6 +37,7 @@ from nfdi.robot.fast import FastPaths
 from nfdi.robot.modify import Modifications
 from nfdi.robot.source import (
     DEFAULT_LOCKED_JOINTS,
+    check_usable,
     example_urdf,
     robot_from_source,
     shipped_robot_path,
@@ -188,10 +189,19 @@ class Robot(FastPaths, Modifications):
 
         The arms of :data:`DEFAULT_LOCKED_JOINTS` (e.g. ``panda``) get their gripper joints
         locked by default, giving the bare arm (7 DOF for panda); ``locked_joints`` overrides.
+        A robot nfdi cannot use as given (a floating base, a hand:
+        :data:`~nfdi.robot.source.UNUSABLE_EXAMPLES`) is refused with what it is, unless
+        ``locked_joints`` says which joints to lock.
+
+        Raises:
+            RobotNotFoundError: an unknown name, with the closest arms ("did you mean").
+            NotSerialChainError: a robot of ``UNUSABLE_EXAMPLES`` and no ``locked_joints``.
         """
+        if locked_joints is None:
+            check_usable(name)
         path, dirs = example_urdf(name)
         locked = DEFAULT_LOCKED_JOINTS.get(name, ()) if locked_joints is None else locked_joints
-        parsed = parse_urdf(read_urdf_file(path), label=f"{path} (example-robot-data '{name}')")
+        parsed = parse_urdf(read_urdf_file(path), label=f"example-robot-data '{name}'")
         source = {"kind": "example", "example": name, "name": name, "path": str(path)}
         return cls(parsed, package_dirs=dirs, locked_joints=locked, urdf_dir=path.parent,
                    source=source)

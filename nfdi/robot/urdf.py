@@ -43,7 +43,7 @@ from pathlib import Path
 
 import numpy as np
 
-from nfdi.errors import NotSerialChainError, UrdfError
+from nfdi.errors import NfdiWarning, NotSerialChainError, UrdfError
 
 __all__ = [
     "MAX_MAGNITUDE",
@@ -385,7 +385,7 @@ def parse_urdf(xml: str, label: str = "<string>", strict: bool = False) -> Parse
         names = ", ".join(f"'{name}'" for name in massless)
         warnings.warn(f"{label}: link(s) {names} have mass 0 and a nonzero inertia; the inertia "
                       "is used as given, as physics engines do (strict=True refuses this)",
-                      UserWarning, stacklevel=3)
+                      NfdiWarning, stacklevel=3)
     return ParsedUrdf(
         xml=text,
         label=label,

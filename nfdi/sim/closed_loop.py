@@ -122,8 +122,9 @@ def simulate(
         ModelMismatchError: controller.n ≠ the plant's n or controller.delta ≠ scenario.delta.
         ShapeError: scenario fields (x0, disturbances, reference) of the wrong size, or a
             controller torque that is not (n,).
-        ConfigError: a payload link the plant does not have, or diagnostics whose keys or
-            shapes change between steps.
+        ConfigError: a controller that is not a Controller object (e.g. a name), a scenario
+            that is not a Scenario (e.g. a duration), a payload link the plant does not
+            have, or diagnostics whose keys or shapes change between steps.
         DivergenceError: the loop diverged (``partial_result``, ``step``).
         SimulationInterrupted: Ctrl-C (``partial_result``).
 
@@ -142,9 +143,26 @@ def simulate(
         >>> result.meta["status"], result.t.shape, result.q.shape, result.u.shape
         ('completed', (11,), (11, 2), (10, 2))
     """
+    check_arguments(controller, scenario)
     run = prepare_run(as_plant(plant), controller, scenario, progress, diagnostics)
     with blas_thread_limit(blas_threads):
         return run.execute()
+
+
+def check_arguments(controller: Any, scenario: Any) -> None:
+    """ConfigError unless ``controller`` is a controller object and ``scenario`` a Scenario
+    (a name or a duration belongs to ``nfdi.ArmSetup(robot).simulate``, which says so)."""
+    if isinstance(controller, str) or not callable(getattr(controller, "step", None)):
+        raise ConfigError(
+            f"simulate(plant, controller, scenario) takes a Controller object, got "
+            f"{controller!r}; a controller by name runs with "
+            f"nfdi.ArmSetup(robot).simulate({controller!r}, duration) (or build it with "
+            f"nfdi.ArmSetup(robot).controller({controller!r}))")
+    if not isinstance(scenario, Scenario):
+        raise ConfigError(
+            f"simulate(plant, controller, scenario) takes a Scenario, got {scenario!r}; a "
+            "duration alone runs with nfdi.ArmSetup(robot).simulate(name, duration), or "
+            "build one with nfdi.ArmSetup(robot).scenario(duration) or nfdi.Scenario(...)")
 
 
 def prepare_run(plant: Plant, controller: Controller, scenario: Scenario,

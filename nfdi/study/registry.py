@@ -20,12 +20,14 @@ caller's. An alias is a name for (registered name, explicit overrides): ``dnn-1m
 
 from __future__ import annotations
 
+import difflib
 import importlib
 import inspect
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
+from nfdi._checks import seed as check_seed
 from nfdi.errors import ConfigError, InvalidChoiceError
 
 if TYPE_CHECKING:  # annotations only
@@ -41,6 +43,7 @@ __all__ = [
     "controller_delta",
     "is_seeded",
     "law_version",
+    "options",
     "register_alias",
     "register_controller",
 ]
@@ -101,6 +104,7 @@ class _Entry:
     base: str | None = None
     overrides: dict[str, Any] = field(default_factory=dict)
     law_module: str | None = None
+    gains_of: tuple[str, ...] = ()
 
 
 _REGISTRY: dict[str, _Entry] = {}
@@ -112,7 +116,7 @@ def _first_line(doc: str | None) -> str:
 
 def register_controller(
     name: str, *, summary: str | None = None, seeded: bool = False, presets: bool = False,
-    law_module: str | None = None,
+    law_module: str | None = None, gains_of: str | tuple[str, ...] = (),
 ) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
     """Decorator: register ``factory(ctx: BuildContext, **overrides) -> Controller``.
 
@@ -126,11 +130,17 @@ def register_controller(
         law_module: the module whose integer ``LAW_VERSION`` versions the controller's law
             (the module defining its class, e.g. ``"my_package.my_controller"``): a saved run
             of another version is re-run on resume (:func:`law_version`); None: unversioned.
+        gains_of: for a factory that passes ``**gains`` on: the callables that take them
+            (``"module:Class"`` or ``"module:Class.method"``), whose keyword-only parameters
+            are the factory's options too — a wrong one is a ConfigError listing them all
+            (without it, a ``**gains`` factory's keywords are not checked).
     """
+    callables = (gains_of,) if isinstance(gains_of, str) else tuple(gains_of)
 
     def decorate(factory: Callable[..., Any]) -> Callable[..., Any]:
         _REGISTRY[name] = _Entry(name, factory, summary or _first_line(factory.__doc__),
-                                 bool(seeded), bool(presets), law_module=law_module)
+                                 bool(seeded), bool(presets), law_module=law_module,
+                                 gains_of=callables)
         return factory
 
     return decorate
@@ -143,7 +153,7 @@ def register_alias(name: str, base: str, summary: str, *, seeded: bool | None = 
     _REGISTRY[name] = _Entry(name, entry.factory, summary,
                              entry.seeded if seeded is None else bool(seeded), entry.presets,
                              entry.base or base, {**entry.overrides, **overrides},
-                             entry.law_module)
+                             entry.law_module, entry.gains_of)
 
 
 def _entry(name: str) -> _Entry:
@@ -216,26 +226,55 @@ def _takes_any(name: str) -> bool:
     return any(p.kind is p.VAR_KEYWORD for p in params)
 
 
+#: keywords a ``**gains`` factory fills itself (not the caller's options)
+_FACTORY_FILLED = ("name", "model_label", "prior_label")
+
+
+def options(name: str) -> tuple[str, ...] | None:
+    """The override keywords the controller ``name`` takes: its factory's named ones, the
+    keyword-only parameters of its ``gains_of`` callables, and ``delta``; None when a
+    ``**gains`` factory does not say where they go (its keywords are not checked)."""
+    entry = _entry(name)
+    params = list(inspect.signature(entry.factory).parameters.values())[1:]
+    names = [p.name for p in params if p.kind is not p.VAR_KEYWORD]
+    if _takes_any(name):
+        if not entry.gains_of:
+            return None
+        for target in entry.gains_of:
+            for p in inspect.signature(_resolve(target)).parameters.values():
+                if p.kind is p.KEYWORD_ONLY and p.name not in (*names, *_FACTORY_FILLED):
+                    names.append(p.name)
+    return (*names, "delta")
+
+
+def _resolve(target: str) -> Callable[..., Any]:
+    module, _, qualname = target.partition(":")
+    obj: Any = importlib.import_module(module)
+    for part in qualname.split("."):
+        obj = getattr(obj, part)
+    return obj
+
+
 def build_controller(name: str, arm: Any, *, seed: int | None = None, scenario: Any = None,
                      **overrides: Any) -> Any:
     """The controller ``name`` for ``arm`` (presets, alias and ``overrides`` merged).
 
     Raises:
-        ConfigError: an unknown name, or an override the factory does not take.
+        ConfigError: an unknown name, an override the controller does not take (the message
+            lists those it takes), or a seed that is not an integer ≥ 0.
     """
     entry, kwargs = _merged(name, arm, overrides)
     delta = float(kwargs.pop("delta", arm.delta))
-    bad = [] if _takes_any(name) else [k for k in kwargs if not accepts(name, k)]
+    valid = options(name)
+    bad = [] if valid is None else [k for k in kwargs if k not in valid]
     if bad:
-        raise ConfigError(f"controller {name!r} takes no option {bad}; its options: "
-                          f"{_options(entry)}")
-    ctx = BuildContext(arm, delta, seed, scenario, name)
+        close = [v for v in valid if v.lower() == bad[0].lower()] or difflib.get_close_matches(
+            bad[0], valid, n=1)
+        guess = f" (did you mean {close[0]!r}?)" if close else ""
+        raise ConfigError(f"controller {name!r} takes no option {bad}{guess}; its options: "
+                          f"{', '.join(valid)}")
+    ctx = BuildContext(arm, delta, None if seed is None else check_seed(seed), scenario, name)
     return entry.factory(ctx, **kwargs)
-
-
-def _options(entry: _Entry) -> str:
-    names = [p for p in inspect.signature(entry.factory).parameters][1:]
-    return ", ".join([*names, "delta"])
 
 
 # ---------------------------------------------------------------------- nfdi's controllers
@@ -252,7 +291,9 @@ def _dnf(ctx: BuildContext, gains: Any = None, priors: str | None = None,
                          allow_uncertified=bool(allow_uncertified))
 
 
-@register_controller("dnn", presets=True, law_module="nfdi.control.baselines.dnn")
+@register_controller("dnn", presets=True, law_module="nfdi.control.baselines.dnn",
+                     gains_of=("nfdi.control.baselines.dnn:DNNController.for_box",
+                               "nfdi.control.baselines.dnn:DNNController"))
 def _dnn(ctx: BuildContext, **gains: Any) -> Any:
     """Ge–Lee–Harris RBF adaptive control (no model), centres over the state box."""
     from nfdi.control.baselines import DNNController
@@ -266,7 +307,8 @@ def _dnn(ctx: BuildContext, **gains: Any) -> Any:
 
 
 @register_controller("ct", seeded=True, presets=True,
-                     law_module="nfdi.control.baselines.computed_torque")
+                     law_module="nfdi.control.baselines.computed_torque",
+                     gains_of="nfdi.control.baselines:ComputedTorqueController")
 def _ct(ctx: BuildContext, model: str = "perturbed", **gains: Any) -> Any:
     """Computed torque (continuous design) on the robot it knows (model=)."""
     from nfdi.control.baselines import ComputedTorqueController
@@ -276,7 +318,8 @@ def _ct(ctx: BuildContext, model: str = "perturbed", **gains: Any) -> Any:
 
 
 @register_controller("dct", seeded=True, presets=True,
-                     law_module="nfdi.control.baselines.computed_torque")
+                     law_module="nfdi.control.baselines.computed_torque",
+                     gains_of="nfdi.control.baselines:DiscreteComputedTorqueController")
 def _dct(ctx: BuildContext, model: str = "perturbed", **gains: Any) -> Any:
     """Discrete computed torque, S(k+1) = r S(k), on the robot it knows (model=)."""
     from nfdi.control.baselines import DiscreteComputedTorqueController
@@ -286,7 +329,8 @@ def _dct(ctx: BuildContext, model: str = "perturbed", **gains: Any) -> Any:
                                             **gains)
 
 
-@register_controller("pd-g", presets=True, law_module="nfdi.control.baselines.pd")
+@register_controller("pd-g", presets=True, law_module="nfdi.control.baselines.pd",
+                     gains_of="nfdi.control.baselines:PDGravityController")
 def _pd_g(ctx: BuildContext, model: str = "nominal", **gains: Any) -> Any:
     """PD + gravity compensation from the known robot (default the nominal arm)."""
     from nfdi.control.baselines import PDGravityController
@@ -296,7 +340,8 @@ def _pd_g(ctx: BuildContext, model: str = "nominal", **gains: Any) -> Any:
 
 
 @register_controller("slotine-li", seeded=True, presets=True,
-                     law_module="nfdi.control.baselines.slotine_li")
+                     law_module="nfdi.control.baselines.slotine_li",
+                     gains_of="nfdi.control.baselines:SlotineLiController")
 def _slotine_li(ctx: BuildContext, model: str = "perturbed", **gains: Any) -> Any:
     """Slotine–Li adaptive control, π̂(0) from the known robot (default perturbed)."""
     from nfdi.control.baselines import SlotineLiController

@@ -17,13 +17,22 @@ from __future__ import annotations
 
 import hashlib
 import json
+import warnings
 from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from nfdi.errors import ConfigError
+from nfdi._checks import positive_period
+from nfdi._checks import seed as check_seed
+from nfdi.errors import (
+    ConfigError,
+    DivergenceError,
+    DivergenceWarning,
+    InvalidChoiceError,
+    MissingLimitError,
+)
 
 if TYPE_CHECKING:  # annotations only
     from nfdi.control.base import Controller
@@ -34,11 +43,13 @@ if TYPE_CHECKING:  # annotations only
     from nfdi.sim.result import Result
     from nfdi.sim.scenario import Scenario
 
-__all__ = ["PRIOR_KINDS", "ArmSetup", "default_delta", "load_robot"]
+__all__ = ["ON_DIVERGENCE", "PRIOR_KINDS", "ArmSetup", "default_delta", "load_robot"]
 
 #: Priors of the DNF controller by name: the perturbed robot's consequents, the paper's
 #: 0–``fraction`` perturbation of every consequent, or the exact consequents.
 PRIOR_KINDS = ("physical", "rule", "exact")
+#: ``ArmSetup.simulate(on_divergence=...)``: return the partial Result (default) or raise.
+ON_DIVERGENCE = ("return", "raise")
 
 
 def default_delta(robot: Any) -> float:
@@ -50,19 +61,29 @@ def load_robot(
     name: str,
     package_dirs: Sequence[str] | None = None,
     locked_joints: Sequence[str] | None = None,
-) -> Any:
-    """``"two_link"`` → the shipped arm; a ``.urdf`` or existing path → that URDF; otherwise
-    an example-robot-data name."""
+) -> Robot:
+    """The robot a name means, resolved in this order:
+
+    1. ``"two_link"`` → the paper's arm shipped with nfdi;
+    2. a name ending in ``.urdf`` or ``.xml``, or an existing **file** → that URDF;
+    3. an example-robot-data name → that robot (one nfdi cannot use — a floating base, a
+       hand: :data:`~nfdi.robot.source.UNUSABLE_EXAMPLES` — refused saying what it is);
+    4. anything else → RobotNotFoundError with "did you mean" among the usable arms (a
+       folder named like a robot is not a URDF and does not shadow it).
+    """
     from nfdi.robot import Robot
+    from nfdi.robot.source import example_names, not_found
 
     if name == "two_link":
         if locked_joints:
             raise ConfigError(f"the shipped two_link arm has no joints to lock (asked to lock "
                               f"{list(locked_joints)}); its joints are joint1, joint2")
         return Robot.two_link()
-    if name.endswith(".urdf") or Path(name).exists():
+    if name.lower().endswith((".urdf", ".xml")) or Path(name).is_file():
         return Robot.from_urdf(name, package_dirs=package_dirs, locked_joints=locked_joints)
-    return Robot.from_example(name, locked_joints=locked_joints)
+    if name in example_names():
+        return Robot.from_example(name, locked_joints=locked_joints)
+    raise not_found(name, shipped=True)
 
 
 class ArmSetup:
@@ -131,14 +152,13 @@ class ArmSetup:
         model_cache: str | Path | None = None,
     ) -> None:
         self.robot = load_robot(robot) if isinstance(robot, str) else robot
-        self.delta = float(default_delta(self.robot) if delta is None else delta)  # δ
-        if not (np.isfinite(self.delta) and self.delta > 0):
-            raise ConfigError(f"ArmSetup delta (δ) must be > 0, got {delta!r}")
+        self.delta = positive_period(default_delta(self.robot) if delta is None else delta,
+                                     "ArmSetup delta (δ, the control period in s)")  # δ
         if priors not in PRIOR_KINDS:
             raise ConfigError(f"ArmSetup priors must be one of {', '.join(PRIOR_KINDS)}; "
                               f"got {priors!r}")
         self.velocity_limit = velocity_limit
-        self.seed = int(seed)
+        self.seed = check_seed(seed, "ArmSetup seed")
         self.prior_kind = priors
         self.fraction = float(fraction)
         self.premises = premises
@@ -179,7 +199,10 @@ class ArmSetup:
         if self._box is None:
             from nfdi.fuzzy import StateBox
 
-            self._box = StateBox.from_robot(self.robot, velocity=self.velocity_limit)
+            try:
+                self._box = StateBox.from_robot(self.robot, velocity=self.velocity_limit)
+            except MissingLimitError as exc:
+                raise MissingLimitError(_box_advice(str(exc))) from None
         return self._box
 
     @property
@@ -284,19 +307,29 @@ class ArmSetup:
                                  offsets=mid)
 
     def _named_reference(self, reference: Any) -> Any:
-        if reference is None or (isinstance(reference, str) and reference == "sine"):
+        """A Reference, or the one a name means (``nfdi simulate --reference``'s names):
+        ``"sine"`` → None (the default sine), ``"paper"`` (two-joint arms), a ``.csv`` file
+        (:class:`~nfdi.sim.tabulated.TabulatedReference`, checked against the arm)."""
+        if not isinstance(reference, str):
+            return reference
+        if reference == "sine":
             return None
-        if isinstance(reference, str) and reference == "paper":
+        if reference == "paper":
             from nfdi.sim.reference import PaperReference
 
             if self.robot.n != 2:
                 raise ConfigError(f"the paper's reference is for two-joint arms; "
                                   f"'{self.robot.name}' has {self.robot.n} joints")
             return PaperReference()
-        if isinstance(reference, str):
-            raise ConfigError(f"reference must be a Reference, 'sine' or 'paper'; "
-                              f"got {reference!r}")
-        return reference
+        if reference.lower().endswith(".csv"):
+            from nfdi.sim.tabulated import TabulatedReference
+
+            return TabulatedReference.from_csv(reference, robot=self.robot)
+        hint = (" (a minimum-jerk move needs its goal: "
+                "nfdi.sim.MinimumJerkReference(start, goal, move_time))"
+                if reference == "minjerk" else "")
+        raise ConfigError(f"reference must be a Reference, 'sine', 'paper' or a .csv file; "
+                          f"got {reference!r}{hint}")
 
     @property
     def reference(self) -> Any:
@@ -322,15 +355,30 @@ class ArmSetup:
 
         Args:
             duration: T (s); default 5 s (60 s for the paper's experiments).
-            reference: the reference (default :attr:`reference`).
+            reference: the reference (default :attr:`reference`), or a name as
+                ``nfdi simulate --reference`` takes it: ``"sine"``, ``"paper"``, a ``.csv``
+                file.
             experiment: 1 or 2 for the paper's experiment (two-link arm only; ``duration``
                 shorter than 60 s drops the disturbances past it).
-            **fields: any other Scenario field (``saturate``, ``sensor_noise``, ...).
-        """
-        from nfdi.sim.scenario import Scenario
+            **fields: any other Scenario field (``saturate``, ``sensor_noise``, ...), by its
+                name or the command line's (docs/src/cli.md: ``delay_steps``, and the
+                shorthands ``noise_q``, ``noise_v``, ``payload``).
 
+        Raises:
+            ConfigError: a keyword that is no Scenario field (the message lists them), or a
+                bad value.
+        """
+        from nfdi.sim.scenario import ARM_SHORTHANDS, Scenario, scenario_keywords
+        from nfdi.study.shorthands import expand_shorthands
+
+        accepted = (*ARM_SHORTHANDS, *(("payload_switch_time",) if experiment else ()))
+        fields = expand_shorthands(scenario_keywords(fields, accepted=accepted), self.robot)
         if experiment is not None:
             return self._paper_scenario(experiment, duration, fields)
+        if isinstance(reference, str):
+            reference = self._named_reference(reference)
+            reference = self.sine(self.amplitude, self.frequency) if reference is None \
+                else reference
         reference = self.reference if reference is None else reference
         values: dict[str, Any] = {
             "delta": self.delta, "plant_step": self.plant_step, "seed": self.seed,
@@ -375,6 +423,7 @@ class ArmSetup:
         options: dict[str, Any] | None = None,
         plant: Any = None,
         progress: bool = False,
+        on_divergence: str = "return",
         **scenario_fields: Any,
     ) -> Result:
         """Simulate a controller (a registered name or a Controller) on this arm.
@@ -383,36 +432,91 @@ class ArmSetup:
             controller: a name of :func:`~nfdi.study.registry.available_controllers` or a
                 :class:`~nfdi.control.base.Controller` instance.
             duration: simulated seconds.
-            reference: the reference (default :attr:`reference`).
+            reference: the reference (default :attr:`reference`), or ``"sine"``,
+                ``"paper"``, a ``.csv`` file (as :meth:`scenario`).
             seed: seed of the controller's priors / perturbed model (default the setup's).
             options: keyword overrides of the controller's factory (e.g. ``{"kp": 200.0}``;
                 for dnf ``{"gains": {"lam": 5.0}}`` changes fields of the preset DNFGains).
-            plant: the simulated plant: ``None`` (Pinocchio), a
-                :class:`~nfdi.sim.plant_spec.PlantSpec` or its dict (``{"kind": "mujoco"}``).
+            plant: the simulated plant: ``None`` (Pinocchio), ``"pinocchio"`` or
+                ``"mujoco"`` (``nfdi simulate --plant``), a
+                :class:`~nfdi.sim.plant_spec.PlantSpec` or its dict, or a plant.
             progress: a tqdm bar.
-            **scenario_fields: fields of :meth:`scenario` (``experiment=1``, ``saturate``...).
+            on_divergence: ``"return"`` (default, as ``run_many`` and ``nfdi simulate`` do:
+                the partial Result, ``meta["status"] == "diverged"``, with one
+                :class:`~nfdi.errors.DivergenceWarning`; a loop over controllers goes on)
+                or ``"raise"`` (:class:`~nfdi.errors.DivergenceError` holding it).
+            **scenario_fields: fields of :meth:`scenario` (``experiment=1``, ``saturate``,
+                ``delay_steps``...); ``delta=`` runs the controller at that period too (its
+                sector model re-timed: one extraction serves every δ).
 
         Returns:
-            The :class:`~nfdi.sim.Result` (a diverged run raises DivergenceError with the
-            partial Result).
+            The :class:`~nfdi.sim.Result`.
+
+        Raises:
+            ConfigError: a bad argument, before anything slow (the scenario and the plant
+                are checked before the controller is built).
+            DivergenceError: a diverged run with ``on_divergence="raise"``.
         """
         from nfdi.sim.closed_loop import simulate
-        from nfdi.study.registry import controller_delta
 
+        if on_divergence not in ON_DIVERGENCE:
+            raise InvalidChoiceError("on_divergence", on_divergence, ON_DIVERGENCE)
+        seed = None if seed is None else check_seed(seed, "simulate seed")
         overrides = dict(options or {})
-        delta = (controller.delta if not isinstance(controller, str)
-                 else controller_delta(controller, self, overrides))
-        scenario_fields.setdefault("delta", delta)
-        scenario = self.scenario(duration, reference=reference, **scenario_fields)
+        delta = self._run_delta(controller, overrides, scenario_fields.pop("delta", None))
+        scenario = self.scenario(duration, reference=reference, delta=delta, **scenario_fields)
+        plant = self._plant(plant)
         if isinstance(controller, str):
             controller = self.controller(controller, seed=seed, scenario=scenario, **overrides)
-        return simulate(self._plant(plant), controller, scenario, progress=progress)
+        try:
+            return simulate(plant, controller, scenario, progress=progress)
+        except DivergenceError as exc:
+            if on_divergence == "raise":
+                raise
+            warnings.warn(f"{controller.name} on '{self.robot.name}': {exc}; the Result holds "
+                          "the run up to there (on_divergence='raise' raises instead)",
+                          DivergenceWarning, stacklevel=2)
+            return exc.partial_result
+
+    def _run_delta(self, controller: Any, overrides: dict[str, Any], delta: Any) -> float:
+        """The run's δ: ``delta=`` (given to a named controller as its period too), else the
+        controller's."""
+        from nfdi.sim.scenario import GRID_TOL
+        from nfdi.study.registry import controller_delta
+
+        if delta is not None:
+            delta = positive_period(delta)
+        if not isinstance(controller, str):
+            if delta is not None and abs(delta - controller.delta) > GRID_TOL * delta:
+                raise ConfigError(
+                    f"controller {controller.name!r} runs at δ = {controller.delta:g} s; "
+                    f"delta={delta:g} asks for another: build it at that period "
+                    f"(arm.controller(name, delta={delta:g})) or pass the name")
+            return float(controller.delta)
+        if delta is not None:
+            if overrides.setdefault("delta", delta) != delta:
+                raise ConfigError(f"delta={delta:g} and options={{'delta': "
+                                  f"{overrides['delta']!r}}} disagree; give one")
+        return controller_delta(controller, self, overrides)
 
     def _plant(self, plant: Any) -> Any:
+        """The plant of ``plant=`` (module docstring of :mod:`nfdi.sim.plant`)."""
         if plant is None:
             return self.robot
         from nfdi.sim.plant import build_plant
         from nfdi.sim.plant_spec import PlantSpec
 
-        spec = PlantSpec.from_dict(dict(plant)) if isinstance(plant, dict) else plant
-        return build_plant(spec, self.robot)
+        if isinstance(plant, str):
+            plant = PlantSpec(plant)
+        elif isinstance(plant, dict):
+            plant = PlantSpec.from_dict(dict(plant))
+        return build_plant(plant, self.robot) if isinstance(plant, PlantSpec) else plant
+
+
+def _box_advice(message: str) -> str:
+    """StateBox's missing-limit message, told in ArmSetup's and nfdi simulate's terms."""
+    if "velocity limit" in message:
+        return (message.split("; pass")[0] + "; pass a velocity bound [rad/s]: "
+                "nfdi.ArmSetup(robot, velocity_limit=3.0) (nfdi simulate --velocity-limit 3)")
+    return (message.split("; pass")[0] + "; pass the state box: nfdi.ArmSetup(robot, "
+            "box=StateBox.from_robot(robot, position=(q_lower, q_upper)))")

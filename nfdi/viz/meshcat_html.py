@@ -38,7 +38,7 @@ import numpy as np
 import umsgpack
 from meshcat.animation import Animation, AnimationClip, AnimationTrack
 
-from nfdi.errors import ConfigError, ModelMismatchError, ShapeError
+from nfdi.errors import ConfigError, ModelMismatchError, NfdiWarning, ShapeError
 from nfdi.viz.arm_scene import (
     ArmNodes,
     GhostStyle,
@@ -128,7 +128,7 @@ def _warn_dropped(name: str, dropped: list[str]) -> None:
         "does not choose the folders meshes are read from; name them with "
         "package_dirs=[...] (nfdi snapshot --package-dir DIR) or pass the robot "
         "(robot=..., nfdi snapshot --robot URDF)",
-        UserWarning, stacklevel=3,
+        NfdiWarning, stacklevel=3,
     )
 
 

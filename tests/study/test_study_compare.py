@@ -105,15 +105,15 @@ def test_last_10_s_figure_uses_the_planned_duration_and_marks_divergence():
     y limits from the run that did not diverge."""
     import numpy as np
 
-    from nfdi.errors import DivergenceError
+    from nfdi.errors import DivergenceWarning
     from nfdi.study import ArmSetup
     from nfdi.viz.plots import paper_figure
 
     arm = ArmSetup.paper()
     ok = arm.simulate("pd-g", duration=12.0, experiment=1)
-    with pytest.raises(DivergenceError) as info:
-        arm.simulate("dnn", duration=12.0, experiment=1)
-    diverged = info.value.partial_result
+    with pytest.warns(DivergenceWarning, match="dnn on 'two_link'"):
+        diverged = arm.simulate("dnn", duration=12.0, experiment=1)
+    assert diverged.meta["status"] == "diverged"
     assert diverged.t[-1] < 1.0
     fig = paper_figure({"PD": ok, "DNN": diverged}, "last10", duration=12.0)
     axes = fig.axes

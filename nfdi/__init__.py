@@ -43,7 +43,7 @@ __all__ = [*sorted(_EXPORTS), "__version__"]
 def __getattr__(name: str) -> _Any:
     module = _EXPORTS.get(name)
     if module is None and name in _SUBPACKAGES:
-        return importlib.import_module(f"nfdi.{name}")
+        return _importlib.import_module(f"nfdi.{name}")
     if module is None:
         raise AttributeError(f"module 'nfdi' has no attribute {name!r}")
     value = getattr(_importlib.import_module(module), name)
@@ -52,5 +52,5 @@ def __getattr__(name: str) -> _Any:
 
 
 def __dir__() -> list[str]:
-    """The public names and the sub-packages imported so far (no helpers of this module)."""
-    return sorted({*__all__, *(k for k in globals() if not k.startswith("_"))})
+    """The public names and the subpackages (no helpers of this module)."""
+    return sorted({*__all__, *_SUBPACKAGES, *(k for k in globals() if not k.startswith("_"))})

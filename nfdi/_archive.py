@@ -109,12 +109,26 @@ def read_archive(path: str | Path, fmt: str, version: int, *, what: str
     return header, entries
 
 
+def _is_text(head: bytes) -> bool:
+    try:
+        head.decode("utf-8")
+    except UnicodeDecodeError:
+        return False
+    return True
+
+
 def _read_entries(path: Path, what: str) -> dict[str, np.ndarray]:
     """Every entry of the archive, read (and CRC-checked) now, or SerializationError."""
     if not path.is_file():
         raise SerializationError(f"{what} file '{path}' does not exist")
     if path.stat().st_size == 0:
         raise SerializationError(f"{what} file '{path}' is empty (0 bytes); save it again")
+    with open(path, "rb") as fh:
+        head = fh.read(6)
+    if not head.startswith((b"PK", b"\x93NUMPY")):  # neither a zip (.npz) nor a .npy
+        kind = "a text file" if _is_text(head) else "another binary file"
+        raise SerializationError(f"'{path}' is not an nfdi {what}: it is {kind}, not an .npz "
+                                 f"archive (nfdi writes {what}s as .npz)")
     try:
         loaded = np.load(path, allow_pickle=False)
     except Exception as exc:  # OSError, ValueError, EOFError, BadZipFile, …: not an archive

@@ -123,5 +123,6 @@ def test_summary_prints_damping_and_friction_per_joint():
     xarm = Robot.from_example("xarm7")
     lines = xarm.summary().splitlines()
     assert "damping" in lines[1] and "friction" in lines[1]
-    first = lines[2].split()
+    assert lines[2].split() == ["[rad]", "[rad/s]", "[N·m]", "[kg]", "[N·m·s/rad]", "[N·m]"]
+    first = lines[3].split()
     assert first[0] == "joint1" and first[-2:] == ["10", "1"]

@@ -4,12 +4,15 @@
   the robot's joints and limits) or ``--reference minjerk --goal q1,…,qn --move-time T``
   (:class:`~nfdi.sim.reference.MinimumJerkReference` from ``--start``, default the middle
   of each joint's range);
-- stresses mapped onto :class:`~nfdi.sim.scenario.Scenario`: ``--noise-q S`` and
-  ``--noise-v S`` (sensor_noise, rad and rad/s), ``--delay-steps K`` (measurement_delay, in
-  control periods), ``--payload KG[@T]`` (a point mass on the end-effector frame from T s,
-  default 0) and ``--joint-friction [urdf|VISCOUS,COULOMB]`` (joint friction in the plant:
-  the URDF's ``<dynamics>`` damping and friction, also when given bare, or values for every
-  joint);
+- stresses mapped onto :class:`~nfdi.sim.scenario.Scenario` fields, each flag named as its
+  field (docs/src/cli.md, "Scenario field ↔ CLI flag", and the convention there):
+  ``--sensor-noise S[,S…]`` with its shorthands ``--noise-q S`` and ``--noise-v S``
+  (sensor_noise, rad and rad/s), ``--measurement-delay K`` (alias ``--delay-steps``; in
+  control periods), ``--payload KG[@T]`` (payload_changes: a point mass on the end-effector
+  frame from T s, default 0), ``--joint-friction [urdf|VISCOUS,COULOMB]`` (joint friction in
+  the plant: the URDF's ``<dynamics>`` damping and friction, also when given bare, or values
+  for every joint) and ``--record-every K``. The shorthands are those Python takes too
+  (:mod:`nfdi.study.shorthands`: ``arm.simulate(..., noise_q=S, payload="2@10")``);
 - ``--diagnostics basic|full`` (``full``: the learning conditions' margins per step).
 
 :func:`stress_record` is what ``metrics.json`` echoes under ``"stresses"``.
@@ -24,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from nfdi.cli._plant_args import joint_friction_arg
-from nfdi.cli._types import nonnegative_int, positive_float
+from nfdi.cli._types import nonnegative_float, nonnegative_int, positive_float, positive_int
 from nfdi.errors import ConfigError
 
 __all__ = ["add_stress_arguments", "custom_reference", "parse_payload", "scenario_fields",
@@ -45,14 +48,20 @@ def add_stress_arguments(p: argparse.ArgumentParser) -> None:
                    help="--reference minjerk: duration of the move [s] (default 2)")
     g.add_argument("--spline-order", type=int, default=5, metavar="K",
                    help="--reference FILE.csv: spline order of missing derivatives (default 5)")
-    g.add_argument("--noise-q", type=float, default=0.0, metavar="S",
+    g.add_argument("--sensor-noise", type=_noise_values, default=None, metavar="S[,S...]",
+                   help="std of white noise on the measured state: one value for every "
+                   "entry, or 2n (positions [rad], then velocities [rad/s])")
+    g.add_argument("--noise-q", type=nonnegative_float, default=0.0, metavar="S",
                    help="std of white noise on the measured positions [rad]")
-    g.add_argument("--noise-v", type=float, default=0.0, metavar="S",
+    g.add_argument("--noise-v", type=nonnegative_float, default=0.0, metavar="S",
                    help="std of white noise on the measured velocities [rad/s]")
-    g.add_argument("--delay-steps", type=nonnegative_int, default=0, metavar="K",
+    g.add_argument("--measurement-delay", "--delay-steps", dest="measurement_delay",
+                   type=nonnegative_int, default=0, metavar="K",
                    help="the controller sees the measurement K control periods old")
     g.add_argument("--payload", default=None, metavar="KG[@T]",
                    help="point mass KG on the end-effector frame from T s (default 0)")
+    g.add_argument("--record-every", type=positive_int, default=1, metavar="K",
+                   help="keep every K-th step in result.npz (metrics use every step)")
     g.add_argument("--joint-friction", type=joint_friction_arg, nargs="?", const="urdf",
                    default=None, metavar="urdf|VISCOUS,COULOMB",
                    help="joint friction in the plant: the URDF's <dynamics> damping and "
@@ -109,48 +118,47 @@ def custom_reference(args: argparse.Namespace, robot: Any) -> Any:
     return TabulatedReference.from_csv(path, robot=robot, order=args.spline_order)
 
 
+def _noise_values(text: str) -> float | tuple[float, ...]:
+    """``--sensor-noise``: one number ≥ 0, or comma-separated numbers ≥ 0."""
+    try:
+        values = tuple(nonnegative_float(v) for v in text.split(","))
+    except argparse.ArgumentTypeError:
+        raise argparse.ArgumentTypeError(f"expected numbers ≥ 0 (one, or 2n separated by "
+                                         f"commas), got {text!r}") from None
+    return values[0] if len(values) == 1 else values
+
+
 def parse_payload(text: str | None) -> tuple[float, float] | None:
     """``"KG[@T]"`` → (mass in kg, switch time in s); None for no payload."""
+    from nfdi.study.shorthands import payload_arg
+
     if text is None:
         return None
-    mass_text, _, time_text = text.partition("@")
     try:
-        mass, time = float(mass_text), float(time_text) if time_text else 0.0
-    except ValueError:
-        raise ConfigError(f"--payload must be KG or KG@T (e.g. 2.5@10), got {text!r}") from None
-    if not (np.isfinite(mass) and mass > 0 and np.isfinite(time) and time >= 0):
-        raise ConfigError(f"--payload needs a mass > 0 kg and a time ≥ 0 s, got {text!r}")
-    return mass, time
+        return payload_arg(text)
+    except ConfigError:
+        raise ConfigError(f"--payload must be KG or KG@T (a mass > 0 kg from a time ≥ 0 s, e.g. "
+                          f"2.5@10), got {text!r}") from None
 
 
 def scenario_fields(args: argparse.Namespace, robot: Any) -> dict[str, Any]:
-    """Scenario fields of the stress options (sensor_noise, measurement_delay, payload…)."""
-    from nfdi.sim.scenario import PayloadChange
+    """The Scenario fields of the stress options, through the shorthands Python takes too
+    (:func:`nfdi.study.shorthands.expand_shorthands`)."""
+    from nfdi.study.shorthands import expand_shorthands
 
-    for option in ("noise_q", "noise_v"):
-        value = getattr(args, option)
-        if not (np.isfinite(value) and value >= 0):
-            raise ConfigError(f"--{option.replace('_', '-')} must be ≥ 0, got {value}")
-    fields: dict[str, Any] = {}
-    if args.noise_q or args.noise_v:
-        fields["sensor_noise"] = tuple([args.noise_q] * robot.n + [args.noise_v] * robot.n)
-    if args.delay_steps:
-        fields["measurement_delay"] = args.delay_steps
-    payload = parse_payload(args.payload)
-    if payload is not None:
-        mass, time = payload
-        fields["payload_changes"] = (PayloadChange(time, robot.end_effector_frame,
-                                                   point_mass=mass),)
-    if args.joint_friction is not None:
-        fields["joint_friction"] = args.joint_friction
-    return fields
+    given = {"sensor_noise": args.sensor_noise, "noise_q": args.noise_q or None,
+             "noise_v": args.noise_v or None, "measurement_delay": args.measurement_delay or None,
+             "payload": parse_payload(args.payload), "joint_friction": args.joint_friction,
+             "record_every": args.record_every if args.record_every != 1 else None}
+    return expand_shorthands({k: v for k, v in given.items() if v is not None}, robot)
 
 
 def stress_record(args: argparse.Namespace, robot: Any) -> dict[str, Any]:
     """What ``metrics.json`` echoes: the stress options as given and what they became."""
     payload = parse_payload(args.payload)
     return {
-        "noise_q": args.noise_q, "noise_v": args.noise_v, "delay_steps": args.delay_steps,
+        "sensor_noise": args.sensor_noise, "noise_q": args.noise_q, "noise_v": args.noise_v,
+        "measurement_delay": args.measurement_delay, "record_every": args.record_every,
         "payload": None if payload is None else {
             "mass": payload[0], "time": payload[1], "link": robot.end_effector_frame,
             "kind": "point mass at the end-effector frame"},

@@ -21,23 +21,27 @@ import time
 from pathlib import Path
 from typing import Any
 
-from nfdi.cli._types import positive_float
+from nfdi.cli._types import NameList, positive_float
 
 __all__ = ["register", "run"]
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``bench`` sub-command."""
+    from nfdi.cli._help import plain_text
+
     p = sub.add_parser("bench", help="the benchmark suite (arms × controllers × stresses)",
-                       description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--arms", nargs="+", default=None,
-                   help="two_link, example-robot-data names or URDF paths (default: the 8 "
-                   "suite arms; quick tier: two_link ur5 panda)")
-    p.add_argument("--controllers", nargs="+", default=None, help="registry names "
-                   "(default: all 11; quick tier: dnf ct-perturbed pd-g)")
-    p.add_argument("--scenarios", nargs="+", default=None,
-                   help="nominal payload friction noise delay delta-sweep mujoco (default: all; "
-                   "quick tier: nominal payload)")
+                       description=plain_text(__doc__),
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--arms", nargs="+", action=NameList, default=None, metavar="ARM",
+                   help="two_link, example-robot-data names or URDF files, separated by spaces "
+                   "or commas (default: the 8 suite arms; quick tier: two_link ur5 panda)")
+    p.add_argument("--controllers", nargs="+", action=NameList, default=None, metavar="NAME",
+                   help="registry names, separated by spaces or commas (default: all 11; "
+                   "quick tier: dnf ct-perturbed pd-g)")
+    p.add_argument("--scenarios", nargs="+", action=NameList, default=None, metavar="NAME",
+                   help="nominal payload friction noise delay delta-sweep mujoco, separated by "
+                   "spaces or commas (default: all; quick tier: nominal payload)")
     p.add_argument("--seeds", type=int, default=None, help="seeds per cell (5; quick: 2)")
     p.add_argument("--tier", choices=("quick", "full"), default="full",
                    help="full (default) or quick (CI: short runs)")
@@ -47,7 +51,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     group.add_argument("--workers", type=int, default=2, help="local worker processes (2)")
     group.add_argument("--scheduler", default=None,
                        help="address of a Dask scheduler (runs on its cluster)")
-    p.add_argument("--out", default="nfdi-bench", help="output folder (nfdi-bench)")
+    p.add_argument("--out", default="nfdi-bench", help="output folder (default ./nfdi-bench)")
     p.add_argument("--retune", action="store_true",
                    help="re-run the gain tuning search instead of the suite; writes "
                    "OUT/tuning.jsonl (every candidate) and OUT/tuned_gains.json (the shipped "

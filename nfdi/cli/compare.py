@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from nfdi.cli._types import positive_float, positive_int
+from nfdi.cli._types import NameList, positive_float, positive_int
 
 __all__ = ["register", "run"]
 
@@ -31,8 +31,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="processes of the local pool (default: the number of CPUs)")
     p.add_argument("--scheduler", default=None, metavar="ADDR",
                    help="run on a Dask cluster (e.g. tcp://host:8786; needs nfdi[dask])")
-    p.add_argument("--controllers", default=None,
-                   help="comma-separated subset of: " + ", ".join(CONTROLLERS))
+    p.add_argument("--controllers", nargs="+", action=NameList, default=None, metavar="NAME",
+                   help="a subset (separated by spaces or commas) of: " + ", ".join(CONTROLLERS))
     p.add_argument("--duration", type=positive_float, default=None,
                    help="shorten every run to this many seconds (smoke tests)")
     p.add_argument("--no-resume", action="store_true", help="rerun runs already on disk")
@@ -62,9 +62,7 @@ def run(args: argparse.Namespace) -> int:
 
     prepare_out_dir(args.out)
     experiments = (1, 2) if args.experiment == "all" else (int(args.experiment),)
-    controllers = None
-    if args.controllers:
-        controllers = [c.strip() for c in args.controllers.split(",") if c.strip()]
+    controllers = args.controllers
     executor = dask_executor(args.scheduler) if args.scheduler else None
     try:
         report = run_comparison(experiments, args.seeds, args.out, controllers=controllers,

@@ -18,8 +18,11 @@ __all__ = ["register", "run"]
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``export`` sub-command."""
+    from nfdi.cli._help import plain_text
+
     p = sub.add_parser("export", help="write a saved result (.npz) as CSV or MATLAB .mat",
-                       description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+                       description=plain_text(__doc__),
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("result", help="a Result file written by simulate, reproduce or compare")
     p.add_argument("--format", choices=("csv", "mat"), default="csv", help="csv (default) or mat")
     p.add_argument("--out", default=None,

@@ -14,7 +14,9 @@ saturated variants (torque clipped at the URDF's 1000 N·m). Writes into ``--out
   run at δ = 1 ms, ``dnn_1ms_exp<k>.npz``) overlaid as in the paper;
 - ``diagnostics_<run>`` (PNG and PDF) — ‖Ŵ‖, p, h and the torque split u_Ic / u_Ia / u_p /
   u_n of experiments 1 and 2;
-- ``summary.md`` — the table this command prints.
+- ``summary.md`` — the table this command prints, with the steps each run spent outside the
+  sector model's state box and, below it, where each run first left it (no Python warning:
+  the event is a line of the summary and ``outside_box`` in ``metrics.json``).
 """
 
 from __future__ import annotations
@@ -27,7 +29,7 @@ from typing import Any
 
 from nfdi.cli._types import nonnegative_int
 
-__all__ = ["register", "run", "runs_for"]
+__all__ = ["box_line", "register", "run", "runs_for"]
 
 #: (run name, experiment, variant, saturate)
 RUNS: tuple[tuple[str, int, str, bool], ...] = (
@@ -57,11 +59,12 @@ def runs_for(experiment: str) -> tuple[tuple[str, int, str, bool], ...]:
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``reproduce`` sub-command."""
+    from nfdi.cli._help import plain_text
     from nfdi.cli.snapshot import add_html_arguments
 
     p = sub.add_parser(
         "reproduce", help="reproduce the paper's experiments on the shipped two-link arm",
-        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+        description=plain_text(__doc__), formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--experiment", choices=("1", "2", "all"), default="all",
                    help="which experiment (default: all)")
     p.add_argument("--seed", type=nonnegative_int, default=0,
@@ -87,7 +90,7 @@ def _row(name: str, metrics: dict[str, Any]) -> str:
 
     if metrics.get("status") != "completed":
         t_end = metrics.get("t_end", float("nan"))
-        return f"| {name} | {metrics.get('status')} at t = {t_end:.2f} s | | | | | |"
+        return f"| {name} | {metrics.get('status')} at t = {t_end:.2f} s | | | | | | |"
     m = Metrics.from_dict(metrics)
     last, first = m.window("last_10s").rms, m.window("first_40s").rms
     floor = None if m.dnf_state is None else m.dnf_state["last_10s"].rms
@@ -97,7 +100,44 @@ def _row(name: str, metrics: dict[str, Any]) -> str:
     return (f"| {name} | {fmt(f'{v:.2e}' for v in last)} | {fmt(f'{v:.2e}' for v in first)} | "
             f"{'yes' if converged else 'NO'} | {rec_s} | "
             f"{fmt(f'{v:.2e}' for v in floor) if floor is not None else '—'} | "
-            f"{fmt(f'{v:.0f}' for v in m.torque_peak)} |")
+            f"{fmt(f'{v:.0f}' for v in m.torque_peak)} | {metrics.get('outside_box', '—')} |")
+
+
+def _paper_run(args: argparse.Namespace, gains: Any, experiment: int, variant: str,
+               saturate: bool) -> tuple[Any, dict[str, Any], Any]:
+    """One run: (result, metrics, its StateBoxWarning or None), the warning kept for the
+    summary instead of printed (any other warning is shown as usual)."""
+    import warnings
+
+    from nfdi.errors import DivergenceError, StateBoxWarning
+    from nfdi.study.paper import outside_box_steps, run_paper_experiment
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", StateBoxWarning)
+        try:
+            result, metrics = run_paper_experiment(
+                experiment, seed=args.seed, premises=args.premises, variant=variant,
+                gains=gains, saturate=saturate)
+        except DivergenceError as exc:
+            result = exc.partial_result
+            metrics = {"status": "diverged", "message": str(exc),
+                       "t_end": float(result.t[-1]) if result is not None else 0.0,
+                       "outside_box": 0 if result is None else outside_box_steps(result)}
+    box = [w.message for w in caught if issubclass(w.category, StateBoxWarning)]
+    for w in caught:
+        if not issubclass(w.category, StateBoxWarning):
+            warnings.showwarning(w.message, w.category, w.filename, w.lineno)
+    return result, metrics, box[0] if box else None
+
+
+def box_line(name: str, warning: Any, steps: int) -> str:
+    """The summary's line of a run whose state left the sector model's box."""
+    unit = "rad/s" if warning.quantity == "velocity" else "rad"
+    lo, hi = warning.bounds
+    return (f"- {name}: the state left the sector model's box at k = {warning.step} (joint "
+            f"'{warning.joint}' {warning.quantity} {warning.value:.4g} {unit} ∉ [{lo:.4g}, "
+            f"{hi:.4g}]); {steps} step(s) outside in all (the model is exact inside the box "
+            "only; θ is clipped there)")
 
 
 def _dnn_runs(results: dict[str, Any], out: Path) -> dict[str, Any]:
@@ -144,35 +184,31 @@ def _write_figures(results: dict[str, Any], dnn: dict[str, Any], out: Path) -> N
 def run(args: argparse.Namespace) -> int:
     """Run the experiments, write results, metrics, figures; print the summary table."""
     from nfdi.control.gains import DNFGains
-    from nfdi.errors import DivergenceError
     from nfdi.study.files import atomic_save, atomic_write_text, prepare_out_dir
-    from nfdi.study.paper import run_paper_experiment
 
     out = prepare_out_dir(args.out)
     gains = {"tuned": DNFGains.tuned, "paper": DNFGains.paper, "generic": DNFGains}[args.gains]()
     all_metrics: dict[str, Any] = {}
     results: dict[str, Any] = {}
+    notes: list[str] = []
     for name, experiment, variant, saturate in runs_for(args.experiment):
         print(f"[nfdi reproduce] {name}: experiment {experiment}, {variant}, "
               f"{'saturated' if saturate else 'unsaturated'}", file=sys.stderr, flush=True)
-        try:
-            result, metrics = run_paper_experiment(
-                experiment, seed=args.seed, premises=args.premises, variant=variant,
-                gains=gains, saturate=saturate)
-        except DivergenceError as exc:
-            result = exc.partial_result
-            metrics = {"status": "diverged", "message": str(exc),
-                       "t_end": float(result.t[-1]) if result is not None else 0.0}
+        result, metrics, box = _paper_run(args, gains, experiment, variant, saturate)
         if result is not None:
             atomic_save(out / f"{name}.npz", result.save)
             results[name] = result
+        if box is not None:
+            notes.append(box_line(name, box, metrics["outside_box"]))
         all_metrics[name] = metrics
         atomic_write_text(out / "metrics.json", json.dumps(all_metrics, indent=1, default=float))
     table = ["| run | last-10-s RMS [rad] (joint 1, 2) | first-40-s RMS [rad] | last10 < ½ first40"
              " | recovery after disturbance [s] | DNF-state floor, last 10 s [rad]"
-             " | peak abs(u) [N·m] |",
-             "|---|---|---|---|---|---|---|"]
+             " | peak abs(u) [N·m] | steps outside the model's box |",
+             "|---|---|---|---|---|---|---|---|"]
     table += [_row(name, m) for name, m in all_metrics.items()]
+    if notes:
+        table += ["", "Where the state first left the sector model's state box:", *notes]
     header = (f"nfdi reproduce: seed {args.seed}, premises {args.premises}, gains {args.gains}\n")
     text = header + "\n".join(table) + "\n"
     atomic_write_text(out / "summary.md", text)

@@ -15,7 +15,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-__all__ = ["add_html_arguments", "register", "run", "write_html"]
+__all__ = ["add_html_arguments", "check_html_path", "register", "run", "write_html"]
 
 
 def add_html_arguments(parser: argparse.ArgumentParser, *, flag: str = "--html") -> None:
@@ -75,6 +75,24 @@ def write_html(result: Any, args: argparse.Namespace, *, robot: Any = None,
     print(f"wrote {info.path} ({info.bytes / 1e6:.2f} MB, {info.frames} frames at "
           f"{info.fps:.3g} fps over {info.duration:.1f} s)", file=sys.stderr)
     return info
+
+
+def check_html_path(path: str | Path | None, out_dir: str | Path | None = None) -> None:
+    """ConfigError when the snapshot asked for cannot be written: its folder is missing (and
+    is not ``out_dir``, which the command creates) or it names a folder (checked before a
+    run, so that the run is not lost to the path)."""
+    from nfdi.errors import ConfigError
+
+    if path is None:
+        return
+    out = Path(path)
+    if out.is_dir():
+        raise ConfigError(f"cannot write the snapshot to '{out}': it is a folder (give "
+                          "--html a file name, e.g. run.html)")
+    created = out_dir is not None and out.parent.resolve() == Path(out_dir).resolve()
+    if not (out.parent.is_dir() or created):
+        raise ConfigError(f"cannot write the snapshot to '{out}': the folder "
+                          f"'{out.parent}' does not exist")
 
 
 def register(sub: argparse._SubParsersAction) -> None:

@@ -344,17 +344,25 @@ class Robot(FastPaths, Modifications):
     def summary(self) -> str:
         """A human-readable table of joints, limits, masses and the URDF's joint damping and
         friction (``<dynamics>``, applied by a simulation only with ``joint_friction``)."""
-        lines = [f"robot '{self.name}': {self.n} joints, gravity {self.gravity_vector.tolist()}"]
-        lines.append(f"  {'joint':<24}{'link':<22}{'position [rad]':>22}{'velocity':>10}"
-                     f"{'effort':>10}{'mass [kg]':>11}{'damping':>9}{'friction':>9}")
+        lines = [f"robot '{self.name}': {self.n} joints, gravity "
+                 f"{self.gravity_vector.tolist()} m/s²"]
+        lines.append(f"  {'joint':<24}{'link':<22}{'position':>22}{'velocity':>10}"
+                     f"{'effort':>10}{'mass':>11}{'damping':>13}{'friction':>9}")
+        lines.append(f"  {'':<46}{'[rad]':>22}{'[rad/s]':>10}{'[N·m]':>10}{'[kg]':>11}"
+                     f"{'[N·m·s/rad]':>13}{'[N·m]':>9}")
         for i in range(self.n):
             m = self.model.inertias[i + 1].mass
             lines.append(
                 f"  {self.joint_names[i]:<24}{self.link_names[i]:<22}"
                 f"{f'[{self.position_lower[i]:+.3f}, {self.position_upper[i]:+.3f}]':>22}"
                 f"{self.velocity_limit[i]:>10.3g}{self.effort_limit[i]:>10.4g}{m:>11.4g}"
-                f"{self.damping[i]:>9.3g}{self.friction[i]:>9.3g}"
+                f"{self.damping[i]:>13.3g}{self.friction[i]:>9.3g}"
             )
+        prismatic = [self.joint_names[j - 1] for j in range(1, self.model.njoints)
+                     if self.model.joints[j].shortname().startswith("JointModelP")]
+        if prismatic:
+            lines.append(f"  prismatic joints ({', '.join(prismatic)}): position [m], velocity "
+                         "[m/s], effort [N], damping [N·s/m], friction [N]")
         if self.locked_joints:
             lines.append(f"  locked joints: {', '.join(self.locked_joints)}")
         if self.source.get("modifications"):

@@ -4,7 +4,9 @@
   read-only or unreachable folder is an :class:`~nfdi.errors.OutputError` in one line);
 - :func:`atomic_write_text` / :func:`atomic_save` write through a uniquely named temporary file
   in the same folder and ``os.replace`` it into place, so a reader (or a rerun after Ctrl-C or
-  ``kill -9``) sees the old file or the new one, never half of one;
+  ``kill -9``) sees the old file or the new one, never half of one; the file gets the mode
+  ``open()`` would give it (0666 less the umask: colleagues read results as they read the
+  figures), not the temporary file's private 0600;
 - :class:`FolderLock` is an advisory lock (``fcntl.flock``) that a second study on the same
   folder cannot take: it refuses at once (or waits, ``wait=True``) with a clear message.
 """
@@ -54,11 +56,21 @@ def prepare_out_dir(path: str | Path, *, create: bool = True) -> Path:
     return out
 
 
+def _umask() -> int:
+    """The process's umask (read by setting it and setting it back: POSIX has no getter)."""
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
 @contextlib.contextmanager
 def _temporary(path: Path, suffix: str) -> Iterator[Path]:
     """A unique temporary path beside ``path``, removed unless it was moved into place."""
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=suffix, dir=path.parent)
-    os.close(fd)
+    try:
+        os.fchmod(fd, 0o666 & ~_umask())  # mkstemp's 0600 would hide results from others
+    finally:
+        os.close(fd)
     try:
         yield Path(tmp)
     finally:

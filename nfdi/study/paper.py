@@ -18,7 +18,7 @@ from nfdi.sim.closed_loop import simulate
 from nfdi.sim.metrics import metrics_record, one_step_prediction_error
 from nfdi.sim.result import Result
 
-__all__ = ["PAYLOAD_SWITCH_TIME", "VARIANTS", "run_paper_experiment"]
+__all__ = ["PAYLOAD_SWITCH_TIME", "VARIANTS", "outside_box_steps", "run_paper_experiment"]
 
 #: Experiment 2's switching variant changes the payload at this time (s).
 PAYLOAD_SWITCH_TIME = 30.0
@@ -75,4 +75,12 @@ def run_paper_experiment(
     result = simulate(arm.robot, controller, scenario, progress=progress)
     metrics = metrics_record(result, scenario)
     metrics["prediction_error"] = one_step_prediction_error(result, arm.model.robot)
+    metrics["outside_box"] = outside_box_steps(result)
     return result, metrics
+
+
+def outside_box_steps(result: Result) -> int:
+    """How many controller steps of a DNF run saw a state outside the sector model's box
+    (the last ``diagnostics()['outside_box']`` recorded; 0 for a run without it)."""
+    counts = result.diagnostics.get("outside_box")
+    return int(counts[-1]) if counts is not None and len(counts) else 0

@@ -15,6 +15,7 @@ Every default can be overridden by a keyword. The paper's arm and experiments ar
 
 from __future__ import annotations
 
+import copy
 import hashlib
 import json
 import warnings
@@ -463,11 +464,13 @@ class ArmSetup:
             raise InvalidChoiceError("on_divergence", on_divergence, ON_DIVERGENCE)
         seed = None if seed is None else check_seed(seed, "simulate seed")
         overrides = dict(options or {})
-        delta = self._run_delta(controller, overrides, scenario_fields.pop("delta", None))
-        scenario = self.scenario(duration, reference=reference, delta=delta, **scenario_fields)
+        given = scenario_fields.pop("delta", None)
+        delta = self._run_delta(controller, overrides, given)
+        arm = self.at_delta(delta) if given is not None else self
+        scenario = arm.scenario(duration, reference=reference, delta=delta, **scenario_fields)
         plant = self._plant(plant)
         if isinstance(controller, str):
-            controller = self.controller(controller, seed=seed, scenario=scenario, **overrides)
+            controller = arm.controller(controller, seed=seed, scenario=scenario, **overrides)
         try:
             return simulate(plant, controller, scenario, progress=progress)
         except DivergenceError as exc:
@@ -477,6 +480,17 @@ class ArmSetup:
                           "the run up to there (on_divergence='raise' raises instead)",
                           DivergenceWarning, stacklevel=2)
             return exc.partial_result
+
+    def at_delta(self, delta: float) -> ArmSetup:
+        """This arm at another control period δ: its presets, priors and scenarios at δ,
+        the extraction shared (the model at δ is the first one re-timed, as
+        :meth:`model_at`)."""
+        delta = positive_period(delta, "delta (δ, the control period in s)")
+        if delta == self.delta:
+            return self
+        other = copy.copy(self)  # shares the extracted models and fitted priors
+        other.delta = delta
+        return other
 
     def _run_delta(self, controller: Any, overrides: dict[str, Any], delta: Any) -> float:
         """The run's δ: ``delta=`` (given to a named controller as its period too), else the

@@ -41,10 +41,13 @@ def test_simulate_reference_paper_needs_two_joints(tmp_path, capsys):
     assert "two-joint arms" in capsys.readouterr().err
 
 
-def test_reproduce_experiment_one(tmp_path):
-    """`nfdi reproduce --experiment 1` writes both runs, metrics, summary and Figs. 1-2."""
+def test_reproduce_experiment_one(tmp_path, capsys):
+    """`nfdi reproduce --experiment 1` writes both runs, metrics, summary and Figs. 1-2; it
+    prints no warning: the state leaving the model's box is a summary line and a count."""
     rc = main(["reproduce", "--experiment", "1", "--out", str(tmp_path)])
     assert rc == 0
+    err = capsys.readouterr().err
+    assert "Warning" not in err and "warning" not in err, err
     metrics = json.loads((tmp_path / "metrics.json").read_text())
     assert set(metrics) == {"exp1", "exp1_saturated"}
     last, first = (metrics["exp1"]["windows"][w]["rms"] for w in ("last_10s", "first_40s"))
@@ -55,6 +58,11 @@ def test_reproduce_experiment_one(tmp_path):
     assert "exp1_saturated" in summary
     # the printed last-10-s RMS, to the 3 digits the table shows (golden: 1.34, 1.06 mrad)
     assert "| exp1 | 1.34e-03, 1.06e-03 |" in summary
+    # joint 1 at −20.58 rad/s at k = 1: outside the box's ±20 rad/s, 2 steps in all
+    exp1_row = next(line for line in summary.splitlines() if line.startswith("| exp1 |"))
+    assert metrics["exp1"]["outside_box"] == 2 and exp1_row.endswith("| 2 |")
+    assert ("- exp1: the state left the sector model's box at k = 1 (joint 'joint1' velocity "
+            "-20.58 rad/s ∉ [-20, 20]); 2 step(s) outside in all") in summary
 
 
 @pytest.mark.parametrize(

@@ -57,12 +57,13 @@ def dask_executor(address: str) -> Any:
 
 def run(args: argparse.Namespace) -> int:
     """Run the comparison and print the table."""
-    from nfdi.study.compare import run_comparison
+    from nfdi.study.compare import plan_runs, run_comparison
     from nfdi.study.files import prepare_out_dir
 
-    prepare_out_dir(args.out)
     experiments = (1, 2) if args.experiment == "all" else (int(args.experiment),)
     controllers = args.controllers
+    plan_runs(experiments, args.seeds, controllers, args.duration)  # checked before --out
+    prepare_out_dir(args.out)
     executor = dask_executor(args.scheduler) if args.scheduler else None
     try:
         report = run_comparison(experiments, args.seeds, args.out, controllers=controllers,

@@ -82,6 +82,13 @@ def test_simulate_checks_every_input_before_writing_or_extracting(tmp_path, monk
     assert not (tmp_path / "out").exists()
 
 
+def test_compare_checks_its_controllers_before_creating_out(tmp_path, capsys):
+    """`nfdi compare --controllers foo` names the valid ones and leaves no folder behind."""
+    out = tmp_path / "cmp"
+    assert main(["compare", "--controllers", "foo", "--out", str(out)]) == 2
+    assert "unknown controllers ['foo']" in capsys.readouterr().err and not out.exists()
+
+
 @pytest.mark.parametrize(("argv", "message"), [
     (["simulate", "--duration", "-1"], "argument --duration: expected a finite number > 0"),
     (["simulate", "--controller", "foo"], "argument --controller: invalid choice: 'foo'"),

@@ -16,8 +16,6 @@ integrated with RK4 at ``plant_step`` h, δ / h plant steps per period. Disturba
 from __future__ import annotations
 
 import dataclasses
-import difflib
-import functools
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -30,13 +28,12 @@ from nfdi.budget import check_memory
 from nfdi.errors import ConfigError, ShapeError
 from nfdi.sim.friction import JointFriction, friction_from_dict
 from nfdi.sim.reference import PaperReference, Reference, reference_from_dict
+from nfdi.sim.scenario_keywords import checked_keywords, keywords_checked
 
 if TYPE_CHECKING:  # annotations only
     from nfdi.robot import Robot
 
 __all__ = [
-    "ARM_SHORTHANDS",
-    "FIELD_ALIASES",
     "GRID_TOL",
     "PAPER_DISTURBANCE",
     "PAPER_PAYLOAD_MASS",
@@ -45,20 +42,11 @@ __all__ = [
     "PayloadChange",
     "Scenario",
     "paper_experiment",
-    "scenario_keywords",
 ]
 
 #: relative tolerance of the time grid: δ a multiple of the fine step h, event times ≤ the
 #: duration, controller and scenario δ equal (1e-9 of the value compared).
 GRID_TOL = 1e-9
-
-#: Keywords ``Scenario(...)`` takes besides its fields: the command line's names of a field
-#: (docs/src/cli.md, "Scenario field ↔ CLI flag") → the field.
-FIELD_ALIASES: dict[str, str] = {"delay_steps": "measurement_delay"}
-#: The command line's shorthands that need the arm (its n, its end-effector frame) → the field
-#: each sets; ``ArmSetup.scenario`` and ``ArmSetup.simulate`` take them.
-ARM_SHORTHANDS: dict[str, str] = {"noise_q": "sensor_noise", "noise_v": "sensor_noise",
-                                  "payload": "payload_changes"}
 
 
 def _number(owner: str, name: str, value: Any) -> float:
@@ -175,58 +163,7 @@ class PayloadChange:
         }
 
 
-def scenario_keywords(keywords: Mapping[str, Any], *, accepted: Any = ()) -> dict[str, Any]:
-    """``keywords`` with :data:`FIELD_ALIASES` renamed to their fields.
-
-    Args:
-        keywords: keyword arguments meant for :class:`Scenario`.
-        accepted: further names the caller takes itself (listed in the error).
-
-    Raises:
-        ConfigError: a keyword that is neither a field, an alias nor ``accepted`` (the
-            message lists them, closest first), or a field given twice (by name and alias).
-    """
-    fields = tuple(f.name for f in dataclasses.fields(Scenario))
-    out: dict[str, Any] = {}
-    given: dict[str, str] = {}  # field → the keyword that set it
-    for key, value in keywords.items():
-        name = FIELD_ALIASES.get(key, key)
-        if name not in fields and key not in accepted:
-            raise ConfigError(_unknown_keyword(key, fields, accepted))
-        if name in out:
-            raise ConfigError(f"Scenario {name} is given twice (as {given[name]} and as {key}); "
-                              "give one")
-        out[name], given[name] = value, key
-    return out
-
-
-def _unknown_keyword(key: str, fields: tuple[str, ...], accepted: Any) -> str:
-    known = (*fields, *FIELD_ALIASES, *accepted)
-    close = [k for k in known if key in k or k in key][:2] or difflib.get_close_matches(
-        key, known, n=2)
-    guess = f" (did you mean {' or '.join(close)}?)" if close else ""
-    where = ("; it needs the arm: ArmSetup(robot).scenario(...) and arm.simulate(...) take it"
-             if key in ARM_SHORTHANDS else "")
-    aliases = ", ".join(f"{a} ({f})" for a, f in FIELD_ALIASES.items())
-    more = f"; also {', '.join(accepted)}" if accepted else ""
-    return (f"Scenario has no field {key!r}{guess}{where}; its fields are: "
-            f"{', '.join(fields)}; aliases: {aliases}{more}")
-
-
-def _keywords_checked(cls: type) -> type:
-    """Let ``cls(...)`` take :data:`FIELD_ALIASES` and answer a wrong keyword with a
-    ConfigError listing the valid ones (the dataclass's own ``__init__`` does the rest)."""
-    init = cls.__init__
-
-    @functools.wraps(init)
-    def __init__(self: Any, *args: Any, **kwargs: Any) -> None:
-        init(self, *args, **scenario_keywords(kwargs))
-
-    cls.__init__ = __init__  # type: ignore[misc]
-    return cls
-
-
-@_keywords_checked
+@keywords_checked
 @dataclass(frozen=True)
 class Scenario:
     """One closed-loop experiment (docs/src/theory.md §8 for the paper's).
@@ -417,7 +354,7 @@ class Scenario:
 
     def replace(self, **changes: Any) -> Scenario:
         """A copy with some fields changed (validated again; aliases as in ``Scenario``)."""
-        return dataclasses.replace(self, **scenario_keywords(changes))
+        return dataclasses.replace(self, **checked_keywords(Scenario, changes))
 
     def to_dict(self) -> dict[str, Any]:
         """JSON description (the reference through its own ``to_dict``)."""

@@ -34,6 +34,7 @@ from nfdi.errors import (
     InvalidChoiceError,
     MissingLimitError,
 )
+from nfdi.study.shorthands import named_plant, named_reference
 
 if TYPE_CHECKING:  # annotations only
     from nfdi.control.base import Controller
@@ -170,7 +171,7 @@ class ArmSetup:
         self.model_cache = None if model_cache is None else Path(model_cache)
         self._box = box
         self.amplitude, self.frequency = float(amplitude), float(frequency)
-        self._reference = self._named_reference(reference)
+        self._reference = named_reference(reference, self.robot)
         self._x0 = None if x0 is None else tuple(float(v) for v in x0)
         self._models: dict[float, Any] = {}
         self._physical: dict[tuple[float, int], Any] = {}  # priors of the first model
@@ -307,31 +308,6 @@ class ArmSetup:
         return SinusoidReference(amp, np.full(self.robot.n, float(frequency)), phases=phases,
                                  offsets=mid)
 
-    def _named_reference(self, reference: Any) -> Any:
-        """A Reference, or the one a name means (``nfdi simulate --reference``'s names):
-        ``"sine"`` → None (the default sine), ``"paper"`` (two-joint arms), a ``.csv`` file
-        (:class:`~nfdi.sim.tabulated.TabulatedReference`, checked against the arm)."""
-        if not isinstance(reference, str):
-            return reference
-        if reference == "sine":
-            return None
-        if reference == "paper":
-            from nfdi.sim.reference import PaperReference
-
-            if self.robot.n != 2:
-                raise ConfigError(f"the paper's reference is for two-joint arms; "
-                                  f"'{self.robot.name}' has {self.robot.n} joints")
-            return PaperReference()
-        if reference.lower().endswith(".csv"):
-            from nfdi.sim.tabulated import TabulatedReference
-
-            return TabulatedReference.from_csv(reference, robot=self.robot)
-        hint = (" (a minimum-jerk move needs its goal: "
-                "nfdi.sim.MinimumJerkReference(start, goal, move_time))"
-                if reference == "minjerk" else "")
-        raise ConfigError(f"reference must be a Reference, 'sine', 'paper' or a .csv file; "
-                          f"got {reference!r}{hint}")
-
     @property
     def reference(self) -> Any:
         """The default reference (the setup's, else :meth:`sine`)."""
@@ -369,15 +345,17 @@ class ArmSetup:
             ConfigError: a keyword that is no Scenario field (the message lists them), or a
                 bad value.
         """
-        from nfdi.sim.scenario import ARM_SHORTHANDS, Scenario, scenario_keywords
+        from nfdi.sim.scenario import Scenario
+        from nfdi.sim.scenario_keywords import ARM_SHORTHANDS, checked_keywords
         from nfdi.study.shorthands import expand_shorthands
 
         accepted = (*ARM_SHORTHANDS, *(("payload_switch_time",) if experiment else ()))
-        fields = expand_shorthands(scenario_keywords(fields, accepted=accepted), self.robot)
+        fields = checked_keywords(Scenario, fields, accepted=accepted)
+        fields = expand_shorthands(fields, self.robot)
         if experiment is not None:
             return self._paper_scenario(experiment, duration, fields)
         if isinstance(reference, str):
-            reference = self._named_reference(reference)
+            reference = named_reference(reference, self.robot)
             reference = self.sine(self.amplitude, self.frequency) if reference is None \
                 else reference
         reference = self.reference if reference is None else reference
@@ -468,7 +446,7 @@ class ArmSetup:
         delta = self._run_delta(controller, overrides, given)
         arm = self.at_delta(delta) if given is not None else self
         scenario = arm.scenario(duration, reference=reference, delta=delta, **scenario_fields)
-        plant = self._plant(plant)
+        plant = named_plant(plant, self.robot)
         if isinstance(controller, str):
             controller = arm.controller(controller, seed=seed, scenario=scenario, **overrides)
         try:
@@ -512,19 +490,6 @@ class ArmSetup:
                 raise ConfigError(f"delta={delta:g} and options={{'delta': "
                                   f"{overrides['delta']!r}}} disagree; give one")
         return controller_delta(controller, self, overrides)
-
-    def _plant(self, plant: Any) -> Any:
-        """The plant of ``plant=`` (module docstring of :mod:`nfdi.sim.plant`)."""
-        if plant is None:
-            return self.robot
-        from nfdi.sim.plant import build_plant
-        from nfdi.sim.plant_spec import PlantSpec
-
-        if isinstance(plant, str):
-            plant = PlantSpec(plant)
-        elif isinstance(plant, dict):
-            plant = PlantSpec.from_dict(dict(plant))
-        return build_plant(plant, self.robot) if isinstance(plant, PlantSpec) else plant
 
 
 def _box_advice(message: str) -> str:

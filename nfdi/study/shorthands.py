@@ -1,10 +1,12 @@
-"""The command line's shorthands for Scenario fields that need the arm, in Python too.
+"""The command line's names in Python: the shorthands, the references and plants by name.
 
-``nfdi simulate --noise-q S --noise-v S --payload KG@T`` and
-``arm.simulate(..., noise_q=S, noise_v=S, payload="KG@T")`` are one thing
-(docs/src/cli.md, "Scenario field ↔ CLI flag"): :func:`expand_shorthands` turns the keywords
-of :data:`~nfdi.sim.scenario.ARM_SHORTHANDS` into the Scenario fields they set, with the arm's
-number of joints and end-effector frame:
+``nfdi simulate --noise-q S --noise-v S --payload KG@T --reference paper --plant mujoco`` and
+``arm.simulate(..., noise_q=S, noise_v=S, payload="KG@T", reference="paper",
+plant="mujoco")`` are one thing (docs/src/cli.md, "Scenario field ↔ CLI flag").
+:func:`named_reference` and :func:`named_plant` turn names into objects;
+:func:`expand_shorthands` turns the keywords of
+:data:`~nfdi.sim.scenario_keywords.ARM_SHORTHANDS` into the Scenario fields they set, with the
+arm's number of joints and end-effector frame:
 
 - ``noise_q=σ_q``, ``noise_v=σ_v`` (one value, or one per joint; rad and rad/s) →
   ``sensor_noise = (σ_q,1 … σ_q,n, σ_v,1 … σ_v,n)``;
@@ -22,7 +24,7 @@ import numpy as np
 from nfdi._checks import as_vector
 from nfdi.errors import ConfigError
 
-__all__ = ["expand_shorthands", "payload_arg"]
+__all__ = ["expand_shorthands", "named_plant", "named_reference", "payload_arg"]
 
 
 def expand_shorthands(fields: dict[str, Any], robot: Any) -> dict[str, Any]:
@@ -86,3 +88,53 @@ def payload_arg(value: Any) -> tuple[float, float]:
     if not (math.isfinite(mass) and mass > 0 and math.isfinite(time) and time >= 0):
         raise ConfigError(f"payload needs a mass > 0 kg and a time ≥ 0 s, got {value!r}")
     return mass, time
+
+
+def named_reference(reference: Any, robot: Any) -> Any:
+    """A Reference, or the one a name means (``--reference``'s names): ``"sine"`` → None
+    (the arm's default sine), ``"paper"`` (two-joint arms), a ``.csv`` file
+    (:class:`~nfdi.sim.tabulated.TabulatedReference`, checked against the arm).
+
+    Raises:
+        ConfigError: another name (``"minjerk"`` says how to build one), or a bad file.
+    """
+    if not isinstance(reference, str):
+        return reference
+    if reference == "sine":
+        return None
+    if reference == "paper":
+        from nfdi.sim.reference import PaperReference
+
+        if robot.n != 2:
+            raise ConfigError(f"the paper's reference is for two-joint arms; "
+                              f"'{robot.name}' has {robot.n} joints")
+        return PaperReference()
+    if reference.lower().endswith(".csv"):
+        from nfdi.sim.tabulated import TabulatedReference
+
+        return TabulatedReference.from_csv(reference, robot=robot)
+    hint = (" (a minimum-jerk move needs its goal: "
+            "nfdi.sim.MinimumJerkReference(start, goal, move_time))"
+            if reference == "minjerk" else "")
+    raise ConfigError(f"reference must be a Reference, 'sine', 'paper' or a .csv file; "
+                      f"got {reference!r}{hint}")
+
+
+def named_plant(plant: Any, robot: Any) -> Any:
+    """The plant of ``plant=``: None → the Robot (Pinocchio); ``"pinocchio"``/``"mujoco"``
+    (``--plant``), a :class:`~nfdi.sim.plant_spec.PlantSpec` or its dict → that plant;
+    anything else (a plant) as it is.
+
+    Raises:
+        ConfigError: an unknown kind or integrator (PlantSpec's message).
+    """
+    if plant is None:
+        return robot
+    from nfdi.sim.plant import build_plant
+    from nfdi.sim.plant_spec import PlantSpec
+
+    if isinstance(plant, str):
+        plant = PlantSpec(plant)
+    elif isinstance(plant, dict):
+        plant = PlantSpec.from_dict(dict(plant))
+    return build_plant(plant, robot) if isinstance(plant, PlantSpec) else plant

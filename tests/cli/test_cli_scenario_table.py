@@ -9,7 +9,8 @@ from pathlib import Path
 
 import pytest
 
-from nfdi.sim.scenario import ARM_SHORTHANDS, FIELD_ALIASES, Scenario
+from nfdi.sim.scenario import Scenario
+from nfdi.sim.scenario_keywords import ARM_SHORTHANDS, FIELD_ALIASES
 
 CLI_PAGE = Path(__file__).resolve().parents[2] / "docs" / "src" / "cli.md"
 FLAG = re.compile(r"--[a-z][a-z-]*")

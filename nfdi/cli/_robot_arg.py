@@ -14,8 +14,9 @@ def resolve_robot(
     package_dirs: Sequence[str] | None = None,
     locked_joints: Sequence[str] | None = None,
 ) -> Robot:
-    """``two_link`` → the shipped arm; an existing path → that URDF; else example-robot-data
-    (:func:`nfdi.study.setup.load_robot`)."""
+    """The robot a ROBOT argument means (:func:`nfdi.study.setup.load_robot`: ``two_link``;
+    a ``.urdf``/``.xml`` name or an existing file; an example-robot-data name — a folder
+    named like a robot does not shadow it)."""
     from nfdi.study.setup import load_robot
 
     return load_robot(spec, package_dirs=package_dirs, locked_joints=locked_joints)

@@ -17,7 +17,8 @@ The hierarchy::
     │   │   ├── UnknownJointError
     │   │   ├── UnknownLinkError
     │   │   └── UnknownFrameError
-    │   └── InvalidChoiceError   (parameter, value, choices)
+    │   ├── InvalidChoiceError   (parameter, value, choices)
+    │   └── PreflightError       a set-up that cannot work (pre-flight check, strict=True)
     ├── ExtractionError          the sector-nonlinearity extraction failed
     ├── ModelMismatchError       a saved model/result used with another robot or δ
     ├── NonFiniteStateError      a NaN/inf state given to a controller (its state untouched)
@@ -33,7 +34,8 @@ each as one line ``nfdi <command>: warning: …`` without a source line::
     NfdiWarning
     ├── StateBoxWarning          a state outside the sector model's box (the DNF controller;
     │                            also a RuntimeWarning)
-    └── DivergenceWarning        a run that diverged, returned (ArmSetup.simulate)
+    ├── DivergenceWarning        a run that diverged, returned (ArmSetup.simulate)
+    └── PreflightWarning         a set-up that cannot work as given (the pre-flight check)
 """
 
 from __future__ import annotations
@@ -53,6 +55,8 @@ __all__ = [
     "NonFiniteStateError",
     "NotSerialChainError",
     "OutputError",
+    "PreflightError",
+    "PreflightWarning",
     "RobotNotFoundError",
     "SerializationError",
     "ShapeError",
@@ -188,6 +192,18 @@ class InvalidChoiceError(ConfigError):
         super().__init__(f"{parameter} must be one of {_listing(self.choices)}; got {value!r}")
 
 
+class PreflightError(ConfigError):
+    """A set-up that cannot work: the pre-flight check's findings, raised with strict=True.
+
+    Attributes:
+        findings: the findings (:class:`nfdi.study.preflight.Finding`), one per problem.
+    """
+
+    def __init__(self, message: str, findings: Any = ()):
+        super().__init__(message)
+        self.findings = tuple(findings)
+
+
 class NfdiWarning(UserWarning):
     """Base class of every warning nfdi issues on purpose (one line, naming the problem)."""
 
@@ -213,6 +229,10 @@ class StateBoxWarning(NfdiWarning, RuntimeWarning):
 
 class DivergenceWarning(NfdiWarning):
     """A run that diverged and was returned rather than raised (``on_divergence="return"``)."""
+
+
+class PreflightWarning(NfdiWarning):
+    """A set-up that cannot work as given: the pre-flight check (nfdi.study.preflight)."""
 
 
 class ExtractionError(NfdiError, RuntimeError):

@@ -34,6 +34,7 @@ LAWS: dict[str, list[str]] = {
     # the DNF: its modules, the nominal model's fast dynamics its premises evaluate, the
     # sector model and rule base it blends (nfdi/fuzzy), its gains and the gain rule
     "nfdi.control.dnf": ["nfdi/control/dnf.py", "nfdi/control/dnf_layout.py",
+                         "nfdi/control/dnf_realign.py",
                          "nfdi/control/dnf_checks.py", "nfdi/control/dnf_diagnostics.py",
                          "nfdi/control/gains.py", "nfdi/fuzzy/*.py", "nfdi/robot/fast.py",
                          "nfdi/study/gain_rule.py"],
@@ -50,7 +51,7 @@ LAWS: dict[str, list[str]] = {
                              "nfdi/sim/plant_spec.py", "nfdi/sim/pinocchio_plant.py",
                              "nfdi/sim/mujoco_plant.py", "nfdi/sim/friction.py",
                              "nfdi/sim/scenario.py", "nfdi/sim/reference.py",
-                             "nfdi/sim/streaming.py"],
+                             "nfdi/sim/streaming.py", "nfdi/sim/soft_start.py"],
 }
 
 

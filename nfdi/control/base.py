@@ -46,8 +46,11 @@ class Controller(ABC):
         - ``diagnostics()`` returns a dict of the scalars/arrays of the last step (e.g. u_I,
           u_p, u_n, ‖Ŵ‖) that the simulator stacks into the Result; keys and shapes must stay
           the same at every step.
-        - ``notify_saturation(saturated)`` tells the controller whether the torque it asked for
-          in the last step was clipped by the actuator limits (for anti-windup); optional.
+        - ``notify_applied(u, saturated)`` tells the controller, after each step, the torque u
+          actually applied over the period (after the actuators' clip; do not modify it) and
+          whether it was clipped; optional. Its default calls ``notify_saturation(saturated)``,
+          the older hook (whether the torque asked for was clipped, for anti-windup), so a
+          controller written against either keeps working.
         - ``config()`` returns a JSON-serialisable dict of the controller's settings (gains,
           seeds) for the Result's metadata.
         - ``law_version``: the integer ``LAW_VERSION`` of the module that defines the
@@ -105,6 +108,12 @@ class Controller(ABC):
 
     def notify_saturation(self, saturated: bool) -> None:  # noqa: B027 - optional hook
         """Called after each step with whether the actuators clipped the torque."""
+
+    def notify_applied(self, u: np.ndarray, saturated: bool) -> None:
+        """Called after each step with the torque u actually applied over the period (after the
+        actuator clip) and whether it was clipped; the default calls
+        notify_saturation(saturated)."""
+        self.notify_saturation(saturated)
 
     def config(self) -> dict[str, Any]:
         """JSON-serialisable settings of this controller, for the Result's metadata."""

@@ -15,7 +15,9 @@ M̂_i = M_i^0 + ΔM̂_i, Â_i = A_i^0 + ΔÂ_i, b̂_i = b_i^0 + Δb̂_i the rule
     Ŵ   ← Ŵ + η r S_e(k) Y(k−1)ᵀ [/ (1 + ‖Y(k−1)‖²)] + σ (W_0 − Ŵ)               (25)
 
 and the DNF state moves along q̂(k+1) = q̂ + a δ q̂̇, q̂̇(k+1) = r_0 S_0 − Λ (q̂(k+1) − q_d(k+1))
-+ q̇_d(k+1), so that S_0(k+1) = r_0 S_0(k) (15).
++ q̇_d(k+1), so that S_0(k+1) = r_0 S_0(k) (15). After a step whose torque the actuators
+clipped it moves by its model's response to the torque it did not get instead (beyond the
+paper: :mod:`nfdi.control.dnf_realign`).
 
 Hot path. Everything above except θ, p_a and the sector is linear in
 ξ = [x; x̂; x_d(k); x_d(k+1); 1], so one constant matrix L gives the three vectors
@@ -68,6 +70,7 @@ from nfdi.control.dnf_layout import (
     step_buffers,
     weights_to_paper_layout,
 )
+from nfdi.control.dnf_realign import realigned_state
 from nfdi.control.gains import DNFGains
 from nfdi.errors import ConfigError, ShapeError
 from nfdi.fuzzy.rules import RuleBase
@@ -82,7 +85,8 @@ __all__ = ["DIAGNOSTIC_KEYS", "LAW_VERSION", "DNFController", "regressor_vector"
 #: numerics, what it records); saved runs of another version are re-run on resume.
 #: tests/test_law_versions.py fails when this module's sources change and it does not.
 #: 2: memberships by a true division (exact at the premise bounds), round-off floors.
-LAW_VERSION = 2
+#: 3: the realignment after a clip (DNFGains.after_clip), the gain rule's r0 = exp(−δΛ).
+LAW_VERSION = 3
 
 _NEXT_SET = (1, 2, 0)  # the step buffer set after set i
 _add_reduce = np.add.reduce
@@ -193,6 +197,8 @@ class DNFController(DNFReadouts, Controller):
         self._adaptive = g.vsc_adaptation == "adaptive"
         self._derived = g.sector_denominator == "derived"
         self._use_un, self._anti_windup = bool(g.use_un), bool(g.anti_windup)
+        self._realign = g.after_clip == "realign"
+        self._u_cmd: np.ndarray | None = None  # u_c(k), the torque the last step asked for
         self._zero_n = np.zeros(n)
         self._hot = (  # constants of the hot path, unpacked once per step
             n, 2 * n, self._L, self._PW, self._one, self._xi_shape, self._theta_measured,
@@ -231,6 +237,7 @@ class DNFController(DNFReadouts, Controller):
         self._reset_adaptive_state()
         self._started = True
         self._last = None
+        self._u_cmd = None
         self._outside = 0
 
     def _check_state(self, name: str, x: Any) -> np.ndarray:
@@ -247,6 +254,23 @@ class DNFController(DNFReadouts, Controller):
     def notify_saturation(self, saturated: bool) -> None:
         """Record whether u(k) was clipped; with anti-windup the next update is skipped."""
         self._saturated = bool(saturated)
+
+    def notify_applied(self, u: np.ndarray, saturated: bool) -> None:
+        """The torque u applied over the last period and whether it was clipped: records the
+        clip; after a clipped step with ``after_clip="realign"`` moves x̂(k+1) by the DNF
+        model's response to u − u_c (:mod:`nfdi.control.dnf_realign`)."""
+        self.notify_saturation(saturated)
+        if saturated and self._realign and self._u_cmd is not None:
+            self._realign_state(np.asarray(u, dtype=float) - self._u_cmd)
+
+    def _realign_state(self, missing: np.ndarray) -> None:
+        """x̂(k+1) ← x̂(k+1) + [0; M̂⁻¹ (u − u_c)] (:mod:`nfdi.control.dnf_realign`)."""
+        n = self.n
+        B2 = self._bufs[self._parity][8]  # step k's blend, rows [M0|A0|b0] over [V]
+        M_hat = B2[:n, :n] + self._last[11] * B2[n:, :n]  # Σθ_i (M_i^0 + ΔM̂_i)
+        moved = realigned_state(self._x_hat, M_hat, missing)
+        if moved is not None:
+            self._x_hat = moved
 
     def set_weights(self, W: np.ndarray) -> None:
         """Overwrite Ŵ (paper's layout, (n, (3n+1) m)); for tests and warm starts."""
@@ -371,6 +395,7 @@ class DNFController(DNFReadouts, Controller):
             self._learning_update(eta_rSe, theta, phi, Y2)
 
         self._x_hat = x_next  # DNF state: S_0(k+1) = r_0 S_0(k) by construction
+        self._u_cmd = u
         self._theta_prev, self._phi_prev, self._Y2_prev = theta, phi, Y2
         self._last = (R, lin, z, x_hat, u_n, p, h, hit, scale, frozen and self._learn,
                       W_norm, ws)  # fmt: skip

@@ -48,6 +48,7 @@ class ReferenceDNF:
         self.Y_prev: np.ndarray | None = None
         self.saturated = False
         self.x_hat: np.ndarray | None = None
+        self._last: tuple[np.ndarray, np.ndarray] | None = None  # θ(k), u_c(k)
 
     def reset(self, x0: np.ndarray) -> None:
         """x̂(0) = x(0)."""
@@ -124,4 +125,24 @@ class ReferenceDNF:
         q_next = x_hat[:n] + a * delta * x_hat[n:]  # DNF state (§4)
         qd_next = r0 * S0 - lam * (q_next - xd_k1[:n]) + xd_k1[n:]
         self.x_hat = np.concatenate([q_next, qd_next])
+        self._last = (theta, u, self.W.copy())
         return u
+
+    def notify_applied(self, u: np.ndarray, saturated: bool) -> None:
+        """After a clipped step with ``after_clip="realign"``: q̂̇(k+1) += M̂⁻¹ (u − u_c) with
+        M̂ = Σθ_i (M_i^0 + ΔM̂_i) of step k, skipped where M̂'s symmetric part is not positive
+        definite (nfdi.control.dnf_realign)."""
+        self.saturated = bool(saturated)
+        if not (saturated and self.gains.after_clip == "realign" and self._last is not None):
+            return
+        theta, u_c, W = self._last
+        n, W_now = self.n, self.W
+        self.W = W  # the weights of step k
+        M_hat = sum(theta[i] * (self.M0[i] + self._rule_weights(i)[0]) for i in range(self.m))
+        self.W = W_now
+        try:
+            np.linalg.cholesky(0.5 * (M_hat + M_hat.T))
+        except np.linalg.LinAlgError:
+            return
+        self.x_hat = self.x_hat.copy()
+        self.x_hat[n:] += np.linalg.solve(M_hat, np.asarray(u, dtype=float) - u_c)

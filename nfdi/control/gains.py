@@ -38,6 +38,7 @@ VSC_ADAPTATIONS = ("adaptive", "constant")
 R_CHOICES = ("r0", "exp")
 THETA_SOURCES = ("measured", "dnf")
 WEIGHT_INITS = ("w0", "random")
+AFTER_CLIP = ("realign", "assigned")
 
 
 def _choice(name: str, value: Any, valid: tuple[str, ...]) -> None:
@@ -112,7 +113,13 @@ class DNFGains:
             (Ŵ frozen).
         learning_regressor: ``"previous"`` (S_e(k) with Y(k−1), docs/src/theory.md §6
             **[choice]**) or ``"current"`` (S_e(k) with Y(k), as printed).
-        anti_windup: freeze learning for the step after a saturated torque (notify_saturation).
+        anti_windup: freeze learning for the step after a saturated torque (notify_applied).
+        after_clip: the DNF state after a step whose torque the actuators clipped (beyond the
+            paper, docs/src/theory.md §9.3): ``"realign"`` (default) moves x̂(k+1) by the DNF
+            model's one-step response to the torque it did not get, q̂̇(k+1) += M̂⁻¹ (u − u_c)
+            with M̂ = Σθ_i M̂_i (so S_e keeps measuring model error, not the clip);
+            ``"assigned"`` keeps the paper's S_0(k+1) = r_0 S_0(k) whatever torque was
+            applied (``DNFGains.paper()`` and ``tuned()``).
         use_un: include the NF-VSC term u_n (eq. (23)); ``False`` switches it off.
         a: a(k) ≡ a of q(k+1) = q(k) + a δ q̇(k) (§1 **[choice]**, 1 by default).
         theta_source: firing strengths θ(z) from the measured x (``"measured"``, §4
@@ -143,6 +150,7 @@ class DNFGains:
     learning_law: str = "normalized"
     learning_regressor: str = "previous"
     anti_windup: bool = True
+    after_clip: str = "realign"
     use_un: bool = True
     a: PerJoint = 1.0  # a(k)
     theta_source: str = "measured"
@@ -166,8 +174,9 @@ class DNFGains:
         Λ = diag(23, 25), α_M = 0.01, η = diag(15, 40), σ = 2.5e−6, r_0 = diag(0.091, 0.091),
         α_0 = 0.999, p ∈ [0.02, 2.5], h ∈ [2.5, 16.5], δ = 0.02 s, and r = r_0 (the paper does
         not give r; with its α_M = 0.01 the choice r = exp(−δΛ) makes the sector so thin that
-        u_n chatters on the shipped arm). The other choices keep the class defaults
-        (normalized learning); ``overrides`` replace any field.
+        u_n chatters on the shipped arm), and ``after_clip="assigned"`` (the paper's DNF state
+        whatever torque was applied). The other choices keep the class defaults (normalized
+        learning); ``overrides`` replace any field.
         """
         values: dict[str, Any] = {
             "r": "r0",
@@ -182,6 +191,7 @@ class DNFGains:
             "vsc_gain_max": 16.5,
             "alpha0": 0.999,
             "delta": 0.02,
+            "after_clip": "assigned",
         }
         values.update(overrides)
         return cls(**values)
@@ -246,6 +256,7 @@ class DNFGains:
         _choice("learning_regressor", self.learning_regressor, LEARNING_REGRESSORS)
         _choice("theta_source", self.theta_source, THETA_SOURCES)
         _choice("weight_init", self.weight_init, WEIGHT_INITS)
+        _choice("after_clip", self.after_clip, AFTER_CLIP)
         a = as_vector(self.a, None, "DNFGains.a", finite=True)
         if np.any(a <= 0):
             raise ConfigError(f"DNFGains.a (a(k)) must be > 0, got {_fmt(a)}")

@@ -6,9 +6,13 @@ At every controller instant t_k = k δ (k = 0..K−1):
 
 1. measure y(k) = x(k) + noise (seeded; ``Scenario.sensor_noise``); the controller sees y(k),
    or y(max(k − d, 0)) with ``measurement_delay`` = d periods;
-2. u_c = controller.step(k, y, x_d(k), x_d(k+1), q̈_d(k)), timed with ``time.perf_counter``;
-3. u = clip(u_c, −τ_max, τ_max) at the plant's effort limits when ``saturate`` (unlimited
-   joints are not clipped); ``controller.notify_saturation(u ≠ u_c)``;
+2. u_c = controller.step(k, y, x_d(k), x_d(k+1), q̈_d(k)), timed with ``time.perf_counter``
+   (with ``Scenario.soft_start`` = T_s > 0 the reference handed over is the blend
+   x_r = x_d + ε of :mod:`nfdi.sim.soft_start`, from the measured y(0), for t < T_s);
+3. u = clip(u_c, −τ_max, τ_max) at the effort limits when ``saturate`` (the plant's URDF
+   efforts, or ``Scenario.effort_limit``; unlimited joints are not clipped);
+   ``controller.notify_applied(u, u ≠ u_c)`` (the torque actually applied, and whether it
+   was clipped);
 4. hold u over [t_k, t_k+1) and let the plant (:mod:`nfdi.sim.plant`) integrate
    D(q) q̈ + C q̇ + g = u + τ_dist (+ τ_f) at its plant step: nfdi's RK4 over Pinocchio's ABA
    (:class:`~nfdi.sim.pinocchio_plant.PinocchioPlant`, what a bare Robot gets) or MuJoCo
@@ -50,6 +54,7 @@ from nfdi.sim.recording import Recording
 from nfdi.sim.result import Result
 from nfdi.sim.scenario import GRID_TOL, Scenario
 from nfdi.sim.schedule import plant_schedule
+from nfdi.sim.soft_start import SoftStart
 from nfdi.sim.sparse_recording import SparseRecording
 
 __all__ = [
@@ -64,7 +69,7 @@ __all__ = [
 #: Version of the simulator (this loop, its record, the plants, scenarios and references of
 #: nfdi.sim): bump it when a change can alter a run; saved runs of another version are re-run
 #: on resume. tests/test_law_versions.py fails when those sources change and it does not.
-LAW_VERSION = 1
+LAW_VERSION = 2
 
 #: Former private names, kept for scripts that imported them from this module.
 _schedule, _progress_bar = plant_schedule, progress_bar
@@ -217,6 +222,7 @@ class _Run(Recording):
         self.step_time = np.zeros(K)
         self.diagnostics: dict[str, np.ndarray] = {}
         self.monitor: Any = None  # diagnostics="full": extra per-step diagnostics
+        self.soft: SoftStart | None = None  # the soft start's blend, from y(0)
         self._allocate()
         self.schedule = plant_schedule(robot, scenario)
         self.law_versions = law_versions(controller)
@@ -259,7 +265,7 @@ class _Run(Recording):
         self.rng = np.random.default_rng(sc.seed)
         self.noise = np.broadcast_to(np.asarray(sc.sensor_noise, dtype=float), (2 * n,))
         self.noisy = bool(np.any(self.noise > 0))
-        self.effort = np.asarray(self.robot.effort_limit, dtype=float)
+        self.effort = sc.effort_limits(self.robot.effort_limit)
         self.clip = sc.saturate and bool(np.any(np.isfinite(self.effort)))
         self.seg = 0  # the schedule segment of the current plant step
         return x0
@@ -272,9 +278,13 @@ class _Run(Recording):
         return y
 
     def start_controller(self) -> None:
-        """Measure y(0) and reset the controller at it."""
+        """Measure y(0), start the soft start's blend from it, reset the controller at it."""
         self.y0 = self.measure()
-        self.controller.reset(self.y0.copy(), self.xd0)
+        xr0 = self.xd0
+        if self.scenario.soft_start > 0:
+            self.soft = SoftStart(self.scenario.soft_start, self.y0, self.xd0)
+            xr0 = self.y0.copy()  # x_r(0) = y(0)
+        self.controller.reset(self.y0.copy(), xr0)
         self.history = collections.deque(maxlen=self.scenario.measurement_delay + 1)
 
     def command(self, k: int) -> np.ndarray:
@@ -286,6 +296,10 @@ class _Run(Recording):
         seen = self.history[0]
         t0 = time.perf_counter()
         xd_k, xd_k1, qdd_k = self._reference_at(k)
+        soft = self.soft
+        if soft is not None and soft.active(k * self.scenario.delta):
+            xd_k, xd_k1, qdd_k = soft.blend(k * self.scenario.delta,
+                                            (k + 1) * self.scenario.delta, xd_k, xd_k1, qdd_k)
         u_c = ctrl.step(k, seen.copy(), xd_k, xd_k1, qdd_k)
         self.step_time[k] = time.perf_counter() - t0
         u_c = np.asarray(u_c, dtype=float)
@@ -298,7 +312,7 @@ class _Run(Recording):
         effort = self.effort
         u = np.minimum(np.maximum(u_c, -effort), effort) if self.clip else u_c
         sat = self.clip and bool((u != u_c).any())
-        ctrl.notify_saturation(sat)
+        ctrl.notify_applied(u, sat)
         self.saturated[k] = sat
         self._record_step(k, u, seen)
         return u

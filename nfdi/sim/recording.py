@@ -144,6 +144,8 @@ class Recording:
         meta = self._meta(status)
         if extra:
             meta.update(extra)
+        q_blend, qd_blend = self._blended(self.t[: states + 1], self.q_d[: states + 1],
+                                          self.qd_d[: states + 1])
         return Result(
             t=self.t[: states + 1],
             q=self.q[: states + 1],
@@ -155,8 +157,18 @@ class Recording:
             saturated=self.saturated[:states],
             step_time=self.step_time[:states],
             diagnostics={key: arr[:states] for key, arr in self.diagnostics.items()},
-            meta=meta,
+            meta=meta, q_blend=q_blend, qd_blend=qd_blend,
         )
+
+    def _blended(self, t: np.ndarray, q_d: np.ndarray,
+                 qd_d: np.ndarray) -> tuple[np.ndarray | None, np.ndarray | None]:
+        """The reference the controller was given at the instants t, q_r = q_d + ε, q̇_d + ε̇
+        (None, None without a soft start)."""
+        soft = getattr(self, "soft", None)
+        if soft is None:
+            return None, None
+        eps, deps, _ = soft.offsets(t)
+        return q_d + eps, qd_d + deps
 
     def _meta(self, status: str) -> dict[str, Any]:
         import pinocchio

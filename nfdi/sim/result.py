@@ -15,7 +15,12 @@ saturated      (K,)         whether saturation clipped u(k)
 step_time      (K,)         seconds spent in ``controller.step`` (time.perf_counter)
 diagnostics    {key: (K, …)}  ``controller.diagnostics()`` after each step, stacked
 meta           dict         JSON metadata (robots' sources, controller config, scenario, …)
+q_blend,       (K+1, n)     optional (None unless the scenario has a soft start): the reference
+qd_blend                    the controllers were given, q_r = q_d + ε (:mod:`nfdi.sim.soft_start`)
 =============  ===========  ===================================================================
+
+The errors and metrics are against the task reference q_d; files written without the optional
+arrays load with them None.
 
 A diverged or interrupted run is a shorter Result (``meta["status"]`` says which).
 File format: nfdi's one archive format (:mod:`nfdi._archive`, shared with sector models): a
@@ -46,6 +51,8 @@ __all__ = ["RESULT_FORMAT", "RESULT_SCHEMA_VERSION", "Result", "jsonable", "reco
 RESULT_FORMAT = "nfdi.sim.Result"
 RESULT_SCHEMA_VERSION = 1
 _ARRAYS = ("t", "q", "qd", "q_d", "qd_d", "u", "tau_dist", "saturated", "step_time")
+#: arrays a Result may hold (None when absent; older files have none of them)
+_OPTIONAL = ("q_blend", "qd_blend")
 _DIAG_PREFIX = "diagnostics."
 
 
@@ -84,9 +91,13 @@ class Result:
     step_time: np.ndarray
     diagnostics: dict[str, np.ndarray] = field(default_factory=dict)
     meta: dict[str, Any] = field(default_factory=dict)
+    q_blend: np.ndarray | None = None
+    qd_blend: np.ndarray | None = None
 
     def __post_init__(self) -> None:
-        for name in _ARRAYS:
+        for name in _ARRAYS + _OPTIONAL:
+            if getattr(self, name) is None:
+                continue
             arr = np.array(getattr(self, name), dtype=bool if name == "saturated" else float)
             arr.flags.writeable = False
             object.__setattr__(self, name, arr)
@@ -95,13 +106,13 @@ class Result:
         expected = {
             "t": (n_t,), "q": (n_t, n), "qd": (n_t, n), "q_d": (n_t, n), "qd_d": (n_t, n),
             "u": (n_t - 1, n), "tau_dist": (n_t - 1, n), "saturated": (n_t - 1,),
-            "step_time": (n_t - 1,),
+            "step_time": (n_t - 1,), "q_blend": (n_t, n), "qd_blend": (n_t, n),
         }
         if n_t < 1 or n < 1:
             raise ShapeError(f"Result needs t (K+1,) and q (K+1, n); got {self.t.shape}, "
                              f"{self.q.shape}")
         for name, shape in expected.items():
-            if getattr(self, name).shape != shape:
+            if getattr(self, name) is not None and getattr(self, name).shape != shape:
                 raise ShapeError(
                     f"Result.{name} has shape {getattr(self, name).shape}; expected {shape}"
                 )
@@ -168,6 +179,7 @@ class Result:
             return NotImplemented
         return (
             all(np.array_equal(getattr(self, a), getattr(other, a)) for a in _ARRAYS)
+            and all(_same_optional(getattr(self, a), getattr(other, a)) for a in _OPTIONAL)
             and self.diagnostics.keys() == other.diagnostics.keys()
             and all(np.array_equal(v, other.diagnostics[k]) for k, v in self.diagnostics.items())
             and self.meta == other.meta
@@ -183,6 +195,8 @@ class Result:
         """
         header = {"diagnostic_keys": list(self.diagnostics), "meta": self.meta}
         arrays = {name: getattr(self, name) for name in _ARRAYS}
+        arrays.update({name: getattr(self, name) for name in _OPTIONAL
+                       if getattr(self, name) is not None})
         arrays.update({_DIAG_PREFIX + k: v for k, v in self.diagnostics.items()})
         return write_archive(path, RESULT_FORMAT, RESULT_SCHEMA_VERSION, header, arrays,
                              compress=True)
@@ -233,6 +247,14 @@ class Result:
             raise SerializationError(f"'{path}' is an incomplete Result: missing {missing}")
         try:
             return cls(**{a: arrays[a] for a in _ARRAYS},
+                       **{a: arrays[a] for a in _OPTIONAL if a in arrays},
                        diagnostics={k: arrays[_DIAG_PREFIX + k] for k in keys}, meta=meta)
         except (ShapeError, ValueError, TypeError) as exc:
             raise SerializationError(f"'{path}' holds an inconsistent Result: {exc}") from exc
+
+
+def _same_optional(a: np.ndarray | None, b: np.ndarray | None) -> bool:
+    """Two optional arrays are equal: both absent, or both present and equal."""
+    if a is None or b is None:
+        return a is None and b is None
+    return bool(np.array_equal(a, b))

@@ -194,6 +194,14 @@ class Scenario:
         record_every: k ≥ 1: the Result keeps every k-th controller step (and the last
             state); the metrics are still computed over every step, as the run goes
             (``Result.meta["metrics"]``, :mod:`nfdi.sim.streaming`).
+        soft_start: T_s ≥ 0 (s): the controllers' reference starts at the measured y(0) and
+            blends into ``reference`` over T_s (:mod:`nfdi.sim.soft_start`; beyond the paper,
+            docs/src/theory.md §9.1); 0 (the default) hands them ``reference`` from t = 0, the raw
+            start. Metrics are against ``reference``.
+        effort_limit: the actuators' limit τ_max (N·m or N), a scalar for every joint or one
+            value per joint (``inf``: unlimited), in place of the URDF efforts: the torque
+            saturation clips there and the gain rule designs for it; ``None`` (default): the
+            plant's URDF efforts.
     """
 
     duration: float
@@ -210,6 +218,9 @@ class Scenario:
     seed: int = 0
     name: str = ""
     record_every: int = 1
+    # the start and the actuators' limits (beyond the paper: docs/src/theory.md §9.1, §9.4)
+    soft_start: float = 0.0
+    effort_limit: float | tuple[float, ...] | None = None
 
     def __post_init__(self) -> None:
         for label in ("duration", "delta", "plant_step"):
@@ -299,9 +310,34 @@ class Scenario:
             raise ConfigError("joint_friction takes None, 'urdf' or a JointFriction (not a "
                               "bool): joint_friction='urdf' applies the URDF's <dynamics>")
         object.__setattr__(self, "joint_friction", friction_from_dict(self.joint_friction))
+        self._check_start_and_limits()
         n = self.reference.n
         if n is not None:
             self.check_size(n)
+
+    def _check_start_and_limits(self) -> None:
+        """soft_start: a finite T_s ≥ 0; effort_limit: None or positive values (inf allowed)."""
+        ts = _number("scenario", "soft_start (T_s, s)", self.soft_start)
+        if not (math.isfinite(ts) and ts >= 0):
+            raise ConfigError(f"soft_start (T_s) must be a finite number of seconds ≥ 0 (0: the "
+                              f"raw start), got {self.soft_start!r}")
+        object.__setattr__(self, "soft_start", ts)
+        if self.effort_limit is None:
+            return
+        limit = _numbers("scenario", "effort_limit", self.effort_limit)
+        if not limit or any(not (v > 0) for v in limit):  # NaN fails too
+            raise ConfigError(f"effort_limit must be > 0 (N·m or N; inf for unlimited), one "
+                              f"value or one per joint, got {self.effort_limit!r}")
+        scalar = np.ndim(self.effort_limit) == 0
+        object.__setattr__(self, "effort_limit", limit[0] if scalar else limit)
+
+    def effort_limits(self, robot_effort: Any) -> np.ndarray:
+        """τ_max (n,): :attr:`effort_limit` broadcast to the joints, else ``robot_effort``."""
+        robot_effort = np.asarray(robot_effort, dtype=float)
+        if self.effort_limit is None:
+            return robot_effort.copy()
+        return np.broadcast_to(np.asarray(self.effort_limit, dtype=float),
+                               robot_effort.shape).copy()
 
     @property
     def n_steps(self) -> int:
@@ -351,6 +387,10 @@ class Scenario:
             raise ShapeError(f"reference has n = {self.reference.n} joints; expected {n}")
         if isinstance(self.joint_friction, JointFriction):
             self.joint_friction.arrays(n)
+        if isinstance(self.effort_limit, tuple) and len(self.effort_limit) != n:
+            raise ShapeError(
+                f"effort_limit has {len(self.effort_limit)} entries; expected 1 or n = {n}"
+            )
 
     def replace(self, **changes: Any) -> Scenario:
         """A copy with some fields changed (validated again; aliases as in ``Scenario``)."""
@@ -379,6 +419,9 @@ class Scenario:
             "seed": self.seed,
             "name": self.name,
             "record_every": self.record_every,
+            "soft_start": self.soft_start,
+            "effort_limit": (list(self.effort_limit) if isinstance(self.effort_limit, tuple)
+                             else self.effort_limit),
         }
 
     @classmethod
@@ -395,8 +438,9 @@ class Scenario:
         data["payload_changes"] = tuple(
             PayloadChange(**p) for p in data.get("payload_changes", ())
         )
-        if isinstance(data.get("sensor_noise"), list):
-            data["sensor_noise"] = tuple(data["sensor_noise"])
+        for key in ("sensor_noise", "effort_limit"):
+            if isinstance(data.get(key), list):
+                data[key] = tuple(data[key])
         # files written before joint friction models: a bool and the tanh model's ε
         data["joint_friction"] = friction_from_dict(data.get("joint_friction"))
         data.pop("friction_smoothing", None)

@@ -122,6 +122,7 @@ class SparseRecording(Recording):
         if extra:
             meta.update(extra)
         steps = np.arange(rows) * r
+        q_blend, qd_blend = self._blended(idx * delta, q_d, qd_d)
         return Result(
             t=idx * delta,
             q=np.concatenate([self.q[:rows], self.q_last[None]]),
@@ -130,5 +131,5 @@ class SparseRecording(Recording):
             u=self.u[:rows], tau_dist=self.tau_dist[:rows],
             saturated=self.saturated[steps], step_time=self.step_time[steps],
             diagnostics={key: arr[:rows] for key, arr in self.diagnostics.items()},
-            meta=meta,
+            meta=meta, q_blend=q_blend, qd_blend=qd_blend,
         )

@@ -3,24 +3,33 @@
 One design rule for every arm (docs/src/architecture.md, nfdi.study), read from the nominal
 model only — never typed per robot:
 
-1. **Nominal inertia** m_l = 1 / (D̂(q_c)⁻¹)_ll (kg·m²): the apparent inertia joint l sees at
-   the reference's centre q_c with the other joints free, floored at 10⁻⁶ · max_l m_l. It is
-   the inverse of the per-step velocity response δ (D̂⁻¹)_ll to a torque on joint l, which is
-   what bounds a sampled loop's gain; D̂_ll itself overstates it wherever joints couple
-   (Panda's coaxial joints 1 and 3 at mid-range: D̂_11 = 1.46, m_1 = 0.037 kg·m²).
+1. **Inertia the family's torque sees**, floored at 10⁻⁶ of its largest entry:
+
+   - the *model-based inversions* (``ct``, ``dct``, ``dnf``: their feedback torque is
+     D̂(q) times a commanded acceleration) use m_l = max_q ‖row_l D̂(q)‖₁ (kg·m²) over the
+     reference (:func:`reference_positions`; q_c alone where no reference is given): on an
+     error e_ref on every joint they command at most ‖row_l D̂‖₁ ω² e_ref on joint l;
+   - the *PD-type* laws (``pd-g``, ``slotine-li``, ``dnn``: a torque gain K = m ω per joint)
+     keep the apparent inertia m_l = 1 / (D̂(q_c)⁻¹)_ll, the inverse of the per-step velocity
+     response δ (D̂⁻¹)_ll to a torque on joint l, which is what bounds a sampled loop's gain
+     (D̂_ll overstates it wherever joints couple: Panda's coaxial joints 1 and 3 at mid-range,
+     D̂_11 = 1.46, m_1 = 0.037 kg·m²; PD+g with m = D̂_ll saturates Panda on 100 % of steps).
+
 2. **Base bandwidth** per joint, the smaller of a sampling bound and an effort bound:
 
-       ω_l(δ) = min( 1 / (5 δ),  sqrt( max(τ_max,l − |ĝ_l(q_c)|, 0.1 τ_max,l) / (m_l e_ref) ) )
+       ω_l(δ) = min( 1 / (5 δ),  sqrt( max(τ_max,l − ḡ_l, 0.1 τ_max,l) / (m_l e_ref) ) )
 
-   with e_ref = 0.1 rad: ω δ ≤ 0.2 (the computed-torque design's ω = 10 rad/s at δ = 20 ms),
-   and a stiffness m_l ω² that spends the torque left after gravity on an e_ref error.
+   with e_ref = 0.1 rad and ḡ_l = max |ĝ_l(q)| over the reference: ω δ ≤ 0.2 (the
+   computed-torque design's ω = 10 rad/s at δ = 20 ms), and a stiffness m_l ω² that spends
+   the torque left after gravity on an e_ref error. The effort bound does not depend on δ, so
+   below the δ where it binds, a faster sampling keeps the same gains.
 3. **One scale per (arm, controller)**, ω_c,l = s_c ω_l, tuned once at the arm's default δ
    (:mod:`nfdi.bench.tuning`); at another δ the rule re-derives the gains from the same s_c.
-4. **Gains** from ω = ω_c (ζ = 1; r₀ uses the base ω of step 2, not the scaled one):
+4. **Gains** from ω = ω_c (ζ = 1):
 
    ==============  ==========================================================================
    ``ct``          K_p = ω², K_v = 2ζω (s⁻², s⁻¹: the inertia is in the model's rnea)
-   ``dct``         Λ = ω, r = exp(−12 δ ω_l)
+   ``dct``         Λ = ω, r = exp(−δ ω): S contracts per period as e^(−Λt) would
    ``pd-g``        K_p = m ω², K_d = 2ζ m ω
    ``slotine-li``  Λ = ω, K_D = 2 m ω, Γ_ii = π̄_i² / (T_a Σ_l m_l ω_l³ e_a²): parameter i
                    moves by its own magnitude π̄_i in T_a = 1 s when the error is e_a = 0.01 rad
@@ -35,14 +44,26 @@ model only — never typed per robot:
                    scalar Γ serves every row; on UR5 at ω̄ ≈ 48 rad/s Γ_D = 10⁻³ saturates
                    the wrists, 10⁻⁴ does not); RBF centres and widths from the box
                    (``DNNController.for_box``)
-   ``dnf``         Λ = ω, r₀ = exp(−12 δ ω_l); every other field the DNFGains default
+   ``dnf``         Λ = ω, r₀ = exp(−δ ω) (the DNF state contracts as the metric does); every
+                   other field the DNFGains default
    ==============  ==========================================================================
+
+   r and r₀ use the scaled ω_c = Λ (not the base ω_l): with s_c the discrete designs keep
+   their continuous reading S(t) ∝ e^(−Λt). (Until nfdi 0.1's rule: r = r₀ = exp(−12 δ ω_l),
+   0.091 at the sampling bound — on a pure position error a one-step inversion with that r
+   commands (1 − r) Λ / δ ≈ 4.5 Λ² of acceleration there, against (1 − e^(−Λδ)) Λ / δ < Λ²
+   now, and it diverged at the first step on so100.)
 
 Gains are rounded to 4 significant digits. Hand-tuned gains (the shipped two-link arm's,
 docs/src/theory.md §8 and the baselines' docstrings) enter as *explicit* presets
 (:mod:`nfdi.study.presets`): at their own δ they are returned unchanged; at another δ the rule
-rescales them by the ratio ρ_l = ω_l(δ) / ω_l(δ₀) of base bandwidths — bandwidths and torque gains ×
-ρ, stiffnesses × ρ², per-step contractions r → r^(ρ δ / δ₀), learning rates unchanged.
+rescales them by the ratio ρ_l = ω_l(δ) / ω_l(δ₀) of the family's base bandwidths —
+bandwidths and torque gains × ρ, stiffnesses × ρ², per-step contractions r → r^(ρ δ / δ₀),
+learning rates unchanged.
+
+:func:`nfdi.study.delay_margin.one_step_margin` reports, for the one-step inversions (``dct``,
+``dnf``), the spectral radius of their sampled loop with one period of delay and the priors'
+worst inertia error (a check reported beside the gains, not a constraint on them).
 """
 
 from __future__ import annotations
@@ -59,10 +80,12 @@ from nfdi.errors import ConfigError, InvalidChoiceError
 __all__ = [
     "E_REF",
     "FAMILIES",
+    "INVERSION_FAMILIES",
     "ArmScales",
     "base_bandwidth",
     "derive_gains",
     "family_of",
+    "reference_positions",
     "rescale_gains",
 ]
 
@@ -70,8 +93,11 @@ __all__ = [
 E_REF = 0.1
 #: ω δ at the sampling bound of ω (1 / (5 δ)).
 OMEGA_DELTA = 0.2
-#: −ln r₀ / (δ ω): r₀ = exp(−12 δ ω) (0.091 at ω δ = 0.2, the paper's r₀).
-R0_RATE = 12.0
+#: Families whose feedback torque is D̂(q) times a commanded acceleration: their effort bound
+#: uses max ‖row_l D̂(q)‖₁ along the reference (the others the apparent inertia).
+INVERSION_FAMILIES = frozenset({"ct", "dct", "dnf"})
+#: Reference samples of the effort bound: its first REFERENCE_SPAN s, REFERENCE_SAMPLES times.
+REFERENCE_SPAN, REFERENCE_SAMPLES = 10.0, 101
 #: ζ, the damping ratio of the PD-type designs.
 ZETA = 1.0
 #: Slotine–Li adaptation: T_a (s) and e_a (rad) of Γ.
@@ -121,11 +147,13 @@ class ArmScales:
 
     Attributes:
         name: the arm's name.
-        inertia: m_l = 1 / (D̂(q_c)⁻¹)_ll (n,), floored.
+        inertia: the apparent inertia m_l = 1 / (D̂(q_c)⁻¹)_ll (n,), floored.
         effort: τ_max,l (n,) (``inf`` where unlimited).
-        gravity: |ĝ_l(q_c)| (n,).
+        gravity: ḡ_l = max |ĝ_l(q)| over the reference (n,) (at q_c without one).
         parameters: π̄ (10n,), |π_i| floored at 10⁻⁶ max_i |π_i|.
         q_lower, q_upper, v_lower, v_upper: the state box (n,) each (for the DNN's RBFs).
+        row_inertia: max ‖row_l D̂(q)‖₁ over the reference (n,), floored (the inversion
+            families' inertia); None: ``inertia`` stands in.
     """
 
     name: str
@@ -137,6 +165,7 @@ class ArmScales:
     q_upper: np.ndarray
     v_lower: np.ndarray
     v_upper: np.ndarray
+    row_inertia: np.ndarray | None = None
 
     @property
     def n(self) -> int:
@@ -144,13 +173,19 @@ class ArmScales:
         return int(self.inertia.size)
 
     @classmethod
-    def from_robot(cls, robot: Any, box: Any, q_centre: Any = None) -> ArmScales:
-        """Read m, τ_max, |ĝ|, π̄ from ``robot`` at ``q_centre`` and the bounds of ``box``.
+    def from_robot(cls, robot: Any, box: Any, q_centre: Any = None, *,
+                   reference_q: Any = None, effort: Any = None) -> ArmScales:
+        """Read m, τ_max, ḡ, π̄ from ``robot`` at ``q_centre`` (and along ``reference_q``) and
+        the bounds of ``box``.
 
         Args:
             robot: the nominal :class:`nfdi.Robot`.
             box: a :class:`~nfdi.fuzzy.box.StateBox` (q and q̇ bounds).
             q_centre: q_c (n,); None: the middle of the position limits (0 where unlimited).
+            reference_q: positions (N, n) along the reference (:func:`reference_positions`)
+                for the row norms of D̂ and the gravity; None: q_c alone.
+            effort: τ_max (n,) or a scalar in place of the URDF efforts (a scenario's
+                ``effort_limit``); None: ``robot.effort_limit``.
         """
         lo, hi = np.asarray(robot.position_lower), np.asarray(robot.position_upper)
         if q_centre is None:
@@ -158,13 +193,18 @@ class ArmScales:
         q_c = np.asarray(q_centre, dtype=float)
         m = 1.0 / np.diag(np.linalg.inv(robot.inertia(q_c)))
         m = np.maximum(m, 1e-6 * m.max())
+        path = q_c[None] if reference_q is None else np.asarray(reference_q, dtype=float)
+        rows = np.max([np.abs(robot.inertia(q)).sum(axis=1) for q in path], axis=0)
+        rows = np.maximum(rows, 1e-6 * rows.max())
+        gravity = np.max([np.abs(robot.gravity(q)) for q in path], axis=0)
         pi = np.abs(robot.inertial_parameters())
         pi = np.maximum(pi, 1e-6 * pi.max())
+        tau = robot.effort_limit if effort is None else effort
         arrays = {
-            "inertia": m, "effort": np.asarray(robot.effort_limit, dtype=float),
-            "gravity": np.abs(robot.gravity(q_c)), "parameters": pi,
+            "inertia": m, "effort": np.broadcast_to(np.asarray(tau, dtype=float), m.shape),
+            "gravity": gravity, "parameters": pi,
             "q_lower": box.q_lower, "q_upper": box.q_upper,
-            "v_lower": box.v_lower, "v_upper": box.v_upper,
+            "v_lower": box.v_lower, "v_upper": box.v_upper, "row_inertia": rows,
         }
         frozen = {}
         for key, value in arrays.items():
@@ -174,12 +214,30 @@ class ArmScales:
         return cls(name=str(robot.name), **frozen)
 
 
-def base_bandwidth(arm: ArmScales, delta: float) -> np.ndarray:
-    """ω_l(δ) = min(1/(5δ), sqrt(max(τ_max − |ĝ|, 0.1 τ_max) / (m e_ref))) (n,), rad/s."""
+def reference_positions(reference: Any, span: float = REFERENCE_SPAN,
+                        samples: int = REFERENCE_SAMPLES) -> np.ndarray:
+    """q_d at ``samples`` instants over the reference's first ``span`` s (its duration where
+    shorter): the positions the effort bound is checked along (N, n)."""
+    end = span if reference.duration is None else min(span, float(reference.duration))
+    q_d, _, _ = reference.sample(np.linspace(0.0, end, samples))
+    return q_d
+
+
+def family_inertia(arm: ArmScales, family: str | None) -> np.ndarray:
+    """The inertia of the family's effort bound: the row norms for the inversion families
+    (:data:`INVERSION_FAMILIES`), the apparent inertia otherwise (module docstring, step 1)."""
+    if family in INVERSION_FAMILIES and arm.row_inertia is not None:
+        return arm.row_inertia
+    return arm.inertia
+
+
+def base_bandwidth(arm: ArmScales, delta: float, family: str | None = None) -> np.ndarray:
+    """ω_l(δ) = min(1/(5δ), sqrt(max(τ_max − ḡ, 0.1 τ_max) / (m e_ref))) (n,), rad/s, with m
+    the family's inertia (:func:`family_inertia`; None: the apparent inertia)."""
     _check_delta(delta)
     torque = np.maximum(arm.effort - arm.gravity, 0.1 * arm.effort)
     with np.errstate(invalid="ignore"):
-        effort_bound = np.sqrt(torque / (arm.inertia * E_REF))
+        effort_bound = np.sqrt(torque / (family_inertia(arm, family) * E_REF))
     effort_bound = np.where(np.isnan(effort_bound), np.inf, effort_bound)
     return np.minimum(OMEGA_DELTA / delta, effort_bound)
 
@@ -198,10 +256,11 @@ def derive_gains(family: str, arm: ArmScales, delta: float, scale: float) -> dic
     """
     if not (math.isfinite(scale) and scale > 0):
         raise ConfigError(f"bandwidth scale must be > 0, got {scale!r}")
-    omega_b = base_bandwidth(arm, delta)
-    w = scale * omega_b  # ω_c
+    if family not in _DIMENSION:
+        raise ConfigError(f"unknown gain family {family!r}; known: {', '.join(_DIMENSION)}")
+    w = scale * base_bandwidth(arm, delta, family)  # ω_c
     m = arm.inertia
-    r0 = np.exp(-R0_RATE * delta * omega_b)
+    r0 = np.exp(-delta * w)  # r = r₀ = exp(−δ ω_c)
     if family == "ct":
         out = {"kp": w**2, "kv": 2 * ZETA * w}
     elif family == "dct":
@@ -213,10 +272,8 @@ def derive_gains(family: str, arm: ArmScales, delta: float, scale: float) -> dic
         out = {"lam": w, "kd": 2 * m * w, "gamma": arm.parameters**2 / load}
     elif family == "dnn":
         out = _dnn_gains(arm, w)
-    elif family == "dnf":
+    else:  # dnf
         out = {"lam": w, "r0": r0}
-    else:
-        raise ConfigError(f"unknown gain family {family!r}; known: {', '.join(_DIMENSION)}")
     return {key: _rounded(value) for key, value in out.items()}
 
 
@@ -243,10 +300,10 @@ def rescale_gains(family: str, gains: Mapping[str, Any], arm: ArmScales, delta0:
     """
     if math.isclose(delta, delta0, rel_tol=1e-12):
         return dict(gains)
-    rho = base_bandwidth(arm, delta) / base_bandwidth(arm, delta0)
     dims = _DIMENSION.get(family)
     if dims is None:
         raise ConfigError(f"unknown gain family {family!r}; known: {', '.join(_DIMENSION)}")
+    rho = base_bandwidth(arm, delta, family) / base_bandwidth(arm, delta0, family)
     out = dict(gains)
     for key, power in dims.items():
         if key not in gains:

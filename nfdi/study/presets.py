@@ -30,7 +30,14 @@ from typing import Any
 
 from nfdi.errors import ConfigError
 from nfdi.study import tuned_table
-from nfdi.study.gain_rule import FAMILIES, ArmScales, derive_gains, family_of, rescale_gains
+from nfdi.study.gain_rule import (
+    FAMILIES,
+    ArmScales,
+    derive_gains,
+    family_of,
+    reference_positions,
+    rescale_gains,
+)
 
 __all__ = [
     "HAND_TUNED",
@@ -93,7 +100,7 @@ def preset_scale(arm: str, controller: str) -> float:
 
 def rule_gains(robot: Any, box: Any, controller: str, delta: float, *,
                default_delta: float | None = None, q_centre: Any = None,
-               scale: float | None = None) -> Any:
+               scale: float | None = None, reference: Any = None, effort: Any = None) -> Any:
     """The gains of ``controller`` on ``robot`` at period δ, by the rule and the presets.
 
     Args:
@@ -105,6 +112,10 @@ def rule_gains(robot: Any, box: Any, controller: str, delta: float, *,
             (None: δ).
         q_centre: q_c of the rule (None: the middle of the joint range).
         scale: override the preset's s_c (the tuning search uses this).
+        reference: the reference whose positions the effort bound is checked along (None:
+            q_c alone).
+        effort: the actuators' τ_max in place of the URDF efforts (a scenario's
+            ``effort_limit``; None: the URDF's).
 
     Returns:
         ``DNFGains`` for ``dnf``; otherwise a dict of the controller's keyword arguments (the
@@ -113,7 +124,8 @@ def rule_gains(robot: Any, box: Any, controller: str, delta: float, *,
     family = family_of(controller)
     if controller.endswith("-1ms") and default_delta is not None:
         delta = default_delta
-    arm = ArmScales.from_robot(robot, box, q_centre)
+    path = None if reference is None else reference_positions(reference)
+    arm = ArmScales.from_robot(robot, box, q_centre, reference_q=path, effort=effort)
     key = arm_key(robot)
     hand = HAND_TUNED.get(key, {}).get(family)
     if hand is not None and scale is None:
@@ -150,21 +162,26 @@ def is_paper_arm(arm: Any) -> bool:
     return arm_key(arm.robot) == "two_link" and abs(arm.delta - HAND_TUNED_DELTA) < 1e-12
 
 
-def gains_for(arm: Any, controller: str, scale: float | None = None) -> dict[str, Any]:
+def gains_for(arm: Any, controller: str, scale: float | None = None, *,
+              effort: Any = None) -> dict[str, Any]:
     """Factory keywords of ``controller`` on ``arm`` (anything with ``robot``, ``box``,
-    ``delta``): ``{"gains": DNFGains}`` for ``dnf``; the DNN's without its box (its factory
-    places the centres over the arm's own box).
+    ``delta``; and ``reference`` and ``centre``, which an ArmSetup has): ``{"gains":
+    DNFGains}`` for ``dnf``; the DNN's without its box (its factory places the centres over
+    the arm's own box).
 
     ``controller`` is a name of :data:`~nfdi.study.gain_rule.FAMILIES` (its own tuned scale,
     e.g. ``ct-exact``) or a family (``ct``: the scale of its realistic variant,
-    ``ct-perturbed``); ``scale`` overrides the preset's s_c (the tuning search).
+    ``ct-perturbed``); ``scale`` overrides the preset's s_c (the tuning search); ``effort``
+    the actuators' τ_max the rule designs for (a scenario's ``effort_limit``; None: the URDF's).
     """
     name = controller if controller in FAMILIES else _FAMILY_NAME.get(controller)
     if name is None:
         raise ConfigError(f"no gain preset for controller {controller!r}; known: "
                           f"{', '.join([*_FAMILY_NAME, *FAMILIES])}")
     family = family_of(name)
-    gains = rule_gains(arm.robot, arm.box, name, arm.delta, scale=scale)
+    gains = rule_gains(arm.robot, arm.box, name, arm.delta, scale=scale,
+                       reference=getattr(arm, "reference", None),
+                       q_centre=getattr(arm, "centre", None), effort=effort)
     if family == "dnf":
         return {"gains": gains}
     return {k: v for k, v in gains.items() if k not in ("box", "grid_q", "grid_qv")}

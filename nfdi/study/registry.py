@@ -188,10 +188,13 @@ def law_version(name: str) -> int | None:
     return getattr(importlib.import_module(law), "LAW_VERSION", None)
 
 
-def _merged(name: str, arm: Any, overrides: dict[str, Any]) -> tuple[_Entry, dict[str, Any]]:
-    """The entry and its keywords: presets, then the alias's overrides, then the caller's."""
+def _merged(name: str, arm: Any, overrides: dict[str, Any],
+            scenario: Any = None) -> tuple[_Entry, dict[str, Any]]:
+    """The entry and its keywords: presets (for the scenario's effort limits, when it sets
+    them), then the alias's overrides, then the caller's."""
     entry = _entry(name)
-    merged = {**preset_keywords(name, arm), **entry.overrides}
+    effort = getattr(scenario, "effort_limit", None)
+    merged = {**preset_keywords(name, arm, effort=effort), **entry.overrides}
     for key, value in overrides.items():  # a dict refines a preset object (e.g. DNFGains)
         old = merged.get(key)
         merged[key] = (old.replace(**value) if isinstance(value, dict)
@@ -199,15 +202,17 @@ def _merged(name: str, arm: Any, overrides: dict[str, Any]) -> tuple[_Entry, dic
     return entry, merged
 
 
-def preset_keywords(name: str, arm: Any) -> dict[str, Any]:
+def preset_keywords(name: str, arm: Any, *, effort: Any = None) -> dict[str, Any]:
     """The arm's gain presets for ``name`` (an alias gets its own tuned scale where the tuning
-    search tuned it, e.g. ``ct-exact``; empty for a controller without presets)."""
+    search tuned it, e.g. ``ct-exact``; empty for a controller without presets), designed for
+    the actuators' ``effort`` limits (None: the URDF's)."""
     from nfdi.study.gain_rule import FAMILIES
 
     entry = _entry(name)
     if not entry.presets:
         return {}
-    return arm.gains(name if name in FAMILIES else entry.base or entry.name)
+    family = name if name in FAMILIES else entry.base or entry.name
+    return arm.gains(family) if effort is None else arm.gains(family, effort=effort)
 
 
 def controller_delta(name: str, arm: Any, overrides: dict[str, Any] | None = None) -> float:
@@ -263,7 +268,7 @@ def build_controller(name: str, arm: Any, *, seed: int | None = None, scenario: 
         ConfigError: an unknown name, an override the controller does not take (the message
             lists those it takes), or a seed that is not an integer ≥ 0.
     """
-    entry, kwargs = _merged(name, arm, overrides)
+    entry, kwargs = _merged(name, arm, overrides, scenario)
     delta = float(kwargs.pop("delta", arm.delta))
     valid = options(name)
     bad = [] if valid is None else [k for k in kwargs if k not in valid]

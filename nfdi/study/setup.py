@@ -45,13 +45,17 @@ if TYPE_CHECKING:  # annotations only
     from nfdi.sim.result import Result
     from nfdi.sim.scenario import Scenario
 
-__all__ = ["ON_DIVERGENCE", "PRIOR_KINDS", "ArmSetup", "default_delta", "load_robot"]
+__all__ = ["ON_DIVERGENCE", "PRIOR_KINDS", "SOFT_START", "ArmSetup", "default_delta",
+           "load_robot"]
 
 #: Priors of the DNF controller by name: the perturbed robot's consequents, the paper's
 #: 0–``fraction`` perturbation of every consequent, or the exact consequents.
 PRIOR_KINDS = ("physical", "rule", "exact")
 #: ``ArmSetup.simulate(on_divergence=...)``: return the partial Result (default) or raise.
 ON_DIVERGENCE = ("return", "raise")
+#: T_s (s) of an ArmSetup scenario's soft start (Scenario.soft_start; the paper's experiments
+#: keep the raw start).
+SOFT_START = 0.5
 
 
 def default_delta(robot: Any) -> float:
@@ -116,6 +120,16 @@ class ArmSetup:
         model_cache: a folder to keep extracted sector models in, keyed by the robot's
             fingerprint, the extraction settings and the extractor's version
             (:data:`nfdi.fuzzy.extract.EXTRACTION_VERSION`) but not δ (``None``: memory only).
+        soft_start: T_s (s) of the scenarios' soft start (``Scenario.soft_start``: the
+            controllers' reference starts at the measured y(0) and blends into the task's over
+            T_s; 0: the raw start); default :data:`SOFT_START`; the paper's experiments keep
+            the raw start.
+        centre: the default sine's centre q_c (n,): ``None`` (default) the middle of each
+            joint's range, or — where the sine about it needs more than 80 % of an effort
+            limit — the centre :func:`~nfdi.study.preflight.feasible_centre` finds (warned
+            with its numbers, as is its absence).
+        strict: the pre-flight check of every scenario built (:mod:`nfdi.study.preflight`)
+            raises :class:`~nfdi.errors.PreflightError` instead of warning.
 
     One extraction serves every δ: the model and the physical priors at another period are
     the first ones re-timed (:mod:`nfdi.fuzzy.retime`; equal to a fresh extraction).
@@ -152,6 +166,9 @@ class ArmSetup:
         initial_offset: float = 0.1,
         plant_step: float = 0.001,
         model_cache: str | Path | None = None,
+        soft_start: float = SOFT_START,
+        centre: Sequence[float] | None = None,
+        strict: bool = False,
     ) -> None:
         self.robot = load_robot(robot) if isinstance(robot, str) else robot
         self.delta = positive_period(default_delta(self.robot) if delta is None else delta,
@@ -173,6 +190,12 @@ class ArmSetup:
         self.amplitude, self.frequency = float(amplitude), float(frequency)
         self._reference = named_reference(reference, self.robot)
         self._x0 = None if x0 is None else tuple(float(v) for v in x0)
+        self.soft_start = float(soft_start)  # T_s
+        if not (np.isfinite(self.soft_start) and self.soft_start >= 0):
+            raise ConfigError(f"ArmSetup soft_start (T_s) must be ≥ 0 s, got {soft_start!r}")
+        self.strict = bool(strict)
+        self._centre = None if centre is None else np.array(centre, dtype=float)
+        self._checked: dict[str, Any] = {}  # pre-flight reports by scenario
         self._models: dict[float, Any] = {}
         self._physical: dict[tuple[float, int], Any] = {}  # priors of the first model
         self._perturbed: dict[tuple[float, int], Any] = {}
@@ -186,7 +209,8 @@ class ArmSetup:
         from nfdi.sim.scenario import PAPER_X0
 
         values: dict[str, Any] = {"delta": 0.02, "priors": "rule", "premises": "paper",
-                                  "samples": 4096, "reference": PaperReference(), "x0": PAPER_X0}
+                                  "samples": 4096, "reference": PaperReference(), "x0": PAPER_X0,
+                                  "soft_start": 0.0}
         values.update(overrides)
         return cls(Robot.two_link(), **values)
 
@@ -288,25 +312,46 @@ class ArmSetup:
             self._perturbed[key] = self.robot.perturbed(*key)
         return self._perturbed[key]
 
-    def gains(self, controller: str) -> dict[str, Any]:
-        """The preset gain keywords of a registered controller on this arm."""
+    def gains(self, controller: str, *, effort: Any = None) -> dict[str, Any]:
+        """The preset gain keywords of a registered controller on this arm (designed for the
+        actuators' ``effort`` limits, e.g. a scenario's ``effort_limit``; None: the URDF's)."""
         from nfdi.study.presets import gains_for
 
-        return gains_for(self, controller)
+        return gains_for(self, controller, effort=effort)
 
     # ------------------------------------------------------------------ scenario
     def sine(self, amplitude: float = 0.3, frequency: float = 1.0) -> Any:
-        """A sinusoid about the middle of each joint's range (amplitude ≤ 80 % of the half
-        range), phases spread over [0, π/2] so the joints do not move in lockstep."""
+        """A sinusoid about :attr:`centre` (amplitude ≤ 80 % of the half range), phases
+        spread over [0, π/2] so the joints do not move in lockstep."""
         from nfdi.sim.reference import SinusoidReference
 
+        amp, freq, phases = self._sine_shape(amplitude, frequency)
+        return SinusoidReference(amp, freq, phases=phases, offsets=self.centre)
+
+    def _sine_shape(self, amplitude: float, frequency: float) -> tuple[np.ndarray, ...]:
         lo, hi = self.robot.position_lower, self.robot.position_upper
-        mid = np.where(np.isfinite(lo + hi), 0.5 * (lo + hi), 0.0)
         half = np.where(np.isfinite(hi - lo), 0.5 * (hi - lo), np.inf)
         amp = np.minimum(float(amplitude), 0.8 * half)
-        phases = np.linspace(0.0, np.pi / 2, self.robot.n)
-        return SinusoidReference(amp, np.full(self.robot.n, float(frequency)), phases=phases,
-                                 offsets=mid)
+        return (amp, np.full(self.robot.n, float(frequency)),
+                np.linspace(0.0, np.pi / 2, self.robot.n))
+
+    @property
+    def centre(self) -> np.ndarray:
+        """q_c, the default sine's centre: given, else the middle of each joint's range (0
+        where unlimited) unless the sine about it needs more than 80 % of an effort limit —
+        then the centre :func:`~nfdi.study.preflight.feasible_centre` finds (a
+        PreflightWarning says which, or that none exists and the middle is kept)."""
+        if self._centre is None:
+            from nfdi.study.preflight import default_centre
+
+            lo, hi = self.robot.position_lower, self.robot.position_upper
+            mid = np.where(np.isfinite(lo + hi), 0.5 * (lo + hi), 0.0)
+            if self._reference is None:  # the default sine: about a feasible centre
+                mid = default_centre(self.robot, *self._sine_shape(self.amplitude,
+                                                                   self.frequency),
+                                     start=mid, strict=self.strict)
+            self._centre = mid
+        return self._centre.copy()
 
     @property
     def reference(self) -> Any:
@@ -353,7 +398,7 @@ class ArmSetup:
         fields = checked_keywords(Scenario, fields, accepted=accepted)
         fields = expand_shorthands(fields, self.robot)
         if experiment is not None:
-            return self._paper_scenario(experiment, duration, fields)
+            return self.checked(self._paper_scenario(experiment, duration, fields))
         if isinstance(reference, str):
             reference = named_reference(reference, self.robot)
             reference = self.sine(self.amplitude, self.frequency) if reference is None \
@@ -362,11 +407,31 @@ class ArmSetup:
         values: dict[str, Any] = {
             "delta": self.delta, "plant_step": self.plant_step, "seed": self.seed,
             "x0": tuple(self.initial_state(reference if "x0" not in fields else None)),
-            "name": f"{self.robot.name}",
+            "name": f"{self.robot.name}", "soft_start": self.soft_start,
         }
         values.update(fields)
-        return Scenario(duration=5.0 if duration is None else duration, reference=reference,
-                        **values)
+        return self.checked(Scenario(duration=5.0 if duration is None else duration,
+                                     reference=reference, **values))
+
+    def checked(self, scenario: Any) -> Any:
+        """``scenario`` after its pre-flight check on this arm (:func:`~nfdi.study.preflight.
+        preflight`: warnings, or PreflightError with ``strict``), once per reference, run
+        length, δ and effort limits."""
+        import json
+
+        from nfdi.study.preflight import preflight
+
+        try:
+            key = json.dumps([scenario.reference.to_dict(), scenario.duration, scenario.delta,
+                              scenario.effort_limit, scenario.name], sort_keys=True,
+                             default=str)
+        except Exception:  # a reference without a JSON description: check it every time
+            key = None
+        if key is None or key not in self._checked:
+            report = preflight(self.robot, scenario, strict=self.strict)
+            if key is not None:
+                self._checked[key] = report
+        return scenario
 
     def _paper_scenario(self, experiment: int, duration: float | None,
                         fields: dict[str, Any]) -> Any:

@@ -451,8 +451,8 @@ def test_eta_auto_scales_with_each_joints_inverse_inertia(model):
 @pytest.mark.parametrize("name", ["xarm7", "ur10"])
 def test_default_gains_track_arms_with_light_wrists(name):
     """DNFGains() (eta="auto") tracks xArm7 / UR10 (saturated, physical priors) for 2 s;
-    the same gains with a fixed η = 15 diverge within 50 ms (the wrist's (M⁻¹)_ll is 10-40x
-    the arm's)."""
+    the same gains with a fixed η = 15 diverge, within 50 ms with the paper's DNF state after
+    a clip (the wrist's (M⁻¹)_ll is 10-40x the arm's)."""
     from nfdi.errors import DivergenceError
     from nfdi.robot import Robot
     from nfdi.sim import Scenario, SinusoidReference, simulate
@@ -470,6 +470,9 @@ def test_default_gains_track_arms_with_light_wrists(name):
     err = np.abs(result.q - result.q_d)
     assert err[0].max() == pytest.approx(0.1)
     assert err[result.t > 1.5].max() < 0.01  # from 0.1 rad to below 10 mrad
-    with pytest.raises(DivergenceError) as info:
-        simulate(robot, DNFController(model, priors, DNFGains(eta=15.0)), scenario)
+    with pytest.raises(DivergenceError) as info:  # the paper's DNF state after a clip
+        simulate(robot, DNFController(model, priors, DNFGains(eta=15.0, after_clip="assigned")),
+                 scenario)
     assert info.value.partial_result.t[-1] < 0.05
+    with pytest.raises(DivergenceError):  # re-aligned after each clip: later (70 ms on UR10)
+        simulate(robot, DNFController(model, priors, DNFGains(eta=15.0)), scenario)

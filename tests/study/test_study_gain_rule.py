@@ -21,12 +21,13 @@ _GAIN_KEYS = {
 }
 
 
-def _scales(m, effort, gravity=None):
+def _scales(m, effort, gravity=None, rows=None):
     n = len(m)
     z = np.zeros(n)
     return ArmScales("toy", np.array(m, float), np.array(effort, float),
                      np.zeros(n) if gravity is None else np.array(gravity, float),
-                     np.ones(10 * n), z - 1, z + 1, z - 2, z + 2)
+                     np.ones(10 * n), z - 1, z + 1, z - 2, z + 2,
+                     None if rows is None else np.array(rows, float))
 
 
 def test_two_link_dnf_gains_are_the_shipped_tuned_set():
@@ -96,7 +97,7 @@ def test_base_bandwidth_is_the_smaller_of_sampling_and_effort_bounds():
 
 
 def test_derived_gains_follow_the_written_rule():
-    """PD+g: K_p = m ω², K_d = 2 m ω; CT: ω², 2ω; DNF: Λ = s ω, r0 = exp(−12 δ ω)."""
+    """PD+g: K_p = m ω², K_d = 2 m ω; CT: ω², 2ω; DNF and DCT: Λ = s ω, r0 = r = exp(−δ Λ)."""
     arm = _scales([2.0, 0.5], [1e4, 1e4])
     pd = derive_gains("pd-g", arm, 0.01, 0.5)  # ω = 0.5 × 20 = 10
     assert pd["kp"] == (200.0, 50.0) and pd["kd"] == (40.0, 10.0)
@@ -104,7 +105,41 @@ def test_derived_gains_follow_the_written_rule():
     assert ct["kp"] == (1600.0, 1600.0) and ct["kv"] == (80.0, 80.0)
     dnf = derive_gains("dnf", arm, 0.01, 1.5)
     assert dnf["lam"] == (30.0, 30.0)
-    assert dnf["r0"] == pytest.approx((np.exp(-2.4),) * 2, rel=1e-3)
+    assert dnf["r0"] == pytest.approx((np.exp(-0.3),) * 2, rel=1e-3)
+    dct = derive_gains("dct", arm, 0.01, 1.5)
+    assert dct["lam"] == dnf["lam"] and dct["r"] == dnf["r0"]
+
+
+def test_inversions_spend_their_torque_on_the_row_norm_of_the_inertia():
+    """ct, dct, dnf: ω = sqrt(τ / (‖row D̂‖₁ e_ref)) where the effort bound binds; the PD-type
+    laws keep the apparent inertia. Below that δ the gains do not change."""
+    arm = _scales([0.04, 0.5], [10.0, 10.0], rows=[2.5, 0.5])
+    for delta in (0.001, 0.002):
+        for family in ("ct", "dct", "dnf"):
+            w = base_bandwidth(arm, delta, family)
+            np.testing.assert_allclose(w, np.sqrt(10.0 / (np.array([2.5, 0.5]) * 0.1)))
+        np.testing.assert_allclose(base_bandwidth(arm, delta, "pd-g"),
+                                   np.minimum(0.2 / delta, np.sqrt(10.0 / (np.array(
+                                       [0.04, 0.5]) * 0.1))))
+    assert derive_gains("ct", arm, 0.001, 1.0) == derive_gains("ct", arm, 0.002, 1.0)
+    ct = derive_gains("ct", arm, 0.002, 1.0)  # K_p e_ref = ω² e_ref: ‖row‖₁ ω² e_ref = τ
+    assert np.array(ct["kp"]) * 0.1 * np.array([2.5, 0.5]) == pytest.approx([10.0, 10.0],
+                                                                          rel=1e-3)
+
+
+def test_arm_scales_read_the_reference_and_the_effort_override(two_link):
+    """from_robot: row norms and |ĝ| are maxima over the reference's positions; a scenario's
+    effort limit replaces the URDF efforts."""
+    box = ArmSetup("two_link").box
+    path = np.array([[0.0, 0.0], [0.5, -1.0], [1.0, 2.0]])
+    arm = ArmScales.from_robot(two_link, box, np.zeros(2), reference_q=path, effort=3.0)
+    rows = np.max([np.abs(two_link.inertia(q)).sum(axis=1) for q in path], axis=0)
+    grav = np.max([np.abs(two_link.gravity(q)) for q in path], axis=0)
+    np.testing.assert_allclose(arm.row_inertia, rows)
+    np.testing.assert_allclose(arm.gravity, grav)
+    assert arm.effort.tolist() == [3.0, 3.0]
+    d = two_link.inertia(np.zeros(2))
+    np.testing.assert_allclose(arm.inertia, 1.0 / np.diag(np.linalg.inv(d)))
 
 
 def test_rescale_at_own_delta_is_identity_and_unknown_names_fail():

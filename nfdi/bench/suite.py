@@ -11,12 +11,16 @@ runs, resumes and writes them.
 
 Scenarios (functions of the arm; T = 10 s unless the tier says otherwise; torque saturation at
 the URDF efforts in every scenario; the reference is the test reference below, never the
-tuning one of :mod:`nfdi.bench.tuning`):
+tuning one of :mod:`nfdi.bench.tuning`; every scenario but ``initial-error`` has the ArmSetup's
+soft start — the controllers' reference starts at the measured state and blends into q_d over
+T_s = 0.5 s, :mod:`nfdi.sim.soft_start` —, the scores are against q_d):
 
 ==============  ===========================================================================
 ``nominal``     q_d,l(t) = q_c,l + a_l sin(t + φ_l), a_l = min(0.3 rad, 0.8 × half range),
                 φ_l from 0 up to π/2, q_c the middle of the joint range; the arm starts
                 0.1 rad away from q_d(0) on every joint, at the reference's velocity
+``initial-error`` nominal with the raw start: the controllers track q_d from t = 0, so the
+                0.1-rad initial error's transient is measured
 ``payload``     nominal, plus a point mass of 20 % of the arm's moving mass at the tool frame
                 (``robot.end_effector_frame``) from T/2 on; no controller is told (the
                 ``-exact`` models are the arm *without* the payload)
@@ -70,8 +74,8 @@ CONTROLLERS: tuple[str, ...] = (
     "dnf", "dnn", "dnn-1ms", "ct-exact", "ct-nominal", "ct-perturbed", "dct-exact",
     "dct-perturbed", "pd-g", "slotine-li", "slotine-li-1ms",
 )
-SCENARIOS: tuple[str, ...] = ("nominal", "payload", "friction", "noise", "delay", "delta-sweep",
-                              "mujoco")
+SCENARIOS: tuple[str, ...] = ("nominal", "initial-error", "payload", "friction", "noise",
+                              "delay", "delta-sweep", "mujoco")
 #: δ of the sweep (s).
 DELTAS: tuple[float, ...] = (0.001, 0.002, 0.005, 0.01, 0.02)
 DURATION = 10.0
@@ -219,6 +223,8 @@ def scenario_fields(robot: Any, name: str, delta: float, duration: float) -> dic
         fields["sensor_noise"] = [NOISE_Q] * robot.n + [NOISE_QD] * robot.n
     elif name == "delay":
         fields["measurement_delay"] = 1
+    elif name == "initial-error":
+        fields["soft_start"] = 0.0
     elif name not in ("nominal", "mujoco"):
         raise ConfigError(f"unknown scenario {name!r}; valid: {', '.join(SCENARIOS)}")
     return fields

@@ -6,7 +6,8 @@ default δ, on a *tuning* scenario the benchmark's test scenarios do not use:
 
 - reference: q_d,l(t) = q_c,l + a_l sin(1.7 t + φ_l), a_l = min(0.2 rad, 0.4 × half range),
   φ_l from π/2 down to 0 (the test reference: 0.3 rad, 1 rad/s, phases 0 up to π/2);
-- start 0.1 rad away from the reference, at rest on the reference's velocity;
+- start 0.1 rad away from the reference, at rest on the reference's velocity, with the
+  ArmSetup's soft start (the test scenarios' initial-error policy);
 - T = :data:`TUNING_DURATION` s, saturated at the URDF efforts, nominal plant;
 - seeds :data:`TUNING_SEEDS` (priors / perturbed models; the test seeds are 0..K−1) for the
   seeded controllers, one run for the others.
@@ -85,7 +86,9 @@ def tuning_reference(arm: Any) -> Any:
     half = np.where(np.isfinite(hi - lo), 0.5 * (hi - lo), np.inf)
     amp = np.minimum(0.2, 0.4 * half)
     phases = np.linspace(np.pi / 2, 0.0, robot.n)
-    centre = np.where(np.isfinite(lo + hi), 0.5 * (lo + hi), 0.0)
+    centre = getattr(arm, "centre", None)  # the ArmSetup's (the middle of the joint range)
+    if centre is None:
+        centre = np.where(np.isfinite(lo + hi), 0.5 * (lo + hi), 0.0)
     return SinusoidReference(amp, np.full(robot.n, 1.7), phases=phases, offsets=centre)
 
 

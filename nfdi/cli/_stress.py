@@ -13,6 +13,11 @@
   the plant: the URDF's ``<dynamics>`` damping and friction, also when given bare, or values
   for every joint) and ``--record-every K``. The shorthands are those Python takes too
   (:mod:`nfdi.study.shorthands`: ``arm.simulate(..., noise_q=S, payload="2@10")``);
+- the start and the actuators (beyond the paper): ``--soft-start T_S`` (soft_start: the
+  reference starts at the measured state and blends into the task's over T_S s; default the
+  ArmSetup's 0.5 s, 0 the raw start) and ``--effort-limit TAU[,TAU…]`` (effort_limit: the
+  actuators' limit in N·m, one value or one per joint, in place of the URDF efforts — the
+  clip and the gain rule use it);
 - ``--diagnostics basic|full`` (``full``: the learning conditions' margins per step).
 
 :func:`stress_record` is what ``metrics.json`` echoes under ``"stresses"``.
@@ -30,8 +35,8 @@ from nfdi.cli._plant_args import joint_friction_arg
 from nfdi.cli._types import nonnegative_float, nonnegative_int, positive_float, positive_int
 from nfdi.errors import ConfigError
 
-__all__ = ["add_stress_arguments", "custom_reference", "parse_payload", "scenario_fields",
-           "stress_record"]
+__all__ = ["add_stress_arguments", "custom_reference", "effort_limit_arg", "parse_payload",
+           "scenario_fields", "stress_record"]
 
 #: named references of ``--reference`` besides a CSV path
 NAMED_REFERENCES = ("sine", "paper", "minjerk")
@@ -67,6 +72,12 @@ def add_stress_arguments(p: argparse.ArgumentParser) -> None:
                    help="joint friction in the plant: the URDF's <dynamics> damping and "
                    "friction (urdf, the default when given bare) or viscous [N·m·s/rad] and "
                    "Coulomb [N·m] values for every joint")
+    g.add_argument("--soft-start", type=nonnegative_float, default=None, metavar="T_S",
+                   help="the reference starts at the measured state and blends into the task "
+                   "reference over T_S s (default 0.5; 0: the raw start)")
+    g.add_argument("--effort-limit", default=None, metavar="TAU[,TAU...]",
+                   help="actuator limit [N·m], one value or one per joint, in place of the "
+                   "URDF efforts (the clip and the gain rule use it)")
     g.add_argument("--diagnostics", choices=("basic", "full"), default="basic",
                    help="full: record the learning conditions' margins per step (dnf)")
 
@@ -149,8 +160,25 @@ def scenario_fields(args: argparse.Namespace, robot: Any) -> dict[str, Any]:
     given = {"sensor_noise": args.sensor_noise, "noise_q": args.noise_q or None,
              "noise_v": args.noise_v or None, "measurement_delay": args.measurement_delay or None,
              "payload": parse_payload(args.payload), "joint_friction": args.joint_friction,
-             "record_every": args.record_every if args.record_every != 1 else None}
+             "record_every": args.record_every if args.record_every != 1 else None,
+             "soft_start": args.soft_start,
+             "effort_limit": effort_limit_arg(args.effort_limit, robot.n)}
     return expand_shorthands({k: v for k, v in given.items() if v is not None}, robot)
+
+
+def effort_limit_arg(text: str | None, n: int) -> float | tuple[float, ...] | None:
+    """``--effort-limit TAU`` or ``TAU1,…,TAUn`` (N·m, > 0) → a float or n floats."""
+    if text is None:
+        return None
+    try:
+        values = [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise ConfigError(f"--effort-limit must be one number or {n} comma-separated numbers "
+                          f"[N·m], got {text!r}") from None
+    if len(values) not in (1, n) or not all(v > 0 for v in values):
+        raise ConfigError(f"--effort-limit needs one value or {n} (one per joint), each > 0 "
+                          f"N·m, got {text!r}")
+    return values[0] if len(values) == 1 else tuple(values)
 
 
 def stress_record(args: argparse.Namespace, robot: Any) -> dict[str, Any]:
@@ -163,6 +191,8 @@ def stress_record(args: argparse.Namespace, robot: Any) -> dict[str, Any]:
             "mass": payload[0], "time": payload[1], "link": robot.end_effector_frame,
             "kind": "point mass at the end-effector frame"},
         "joint_friction": _friction_record(args.joint_friction),
+        "soft_start": args.soft_start,
+        "effort_limit": args.effort_limit,
         "diagnostics": args.diagnostics,
         "reference": args.reference,
     }

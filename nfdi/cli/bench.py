@@ -40,8 +40,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="registry names, separated by spaces or commas (default: all 11; "
                    "quick tier: dnf ct-perturbed pd-g)")
     p.add_argument("--scenarios", nargs="+", action=NameList, default=None, metavar="NAME",
-                   help="nominal payload friction noise delay delta-sweep mujoco, separated by "
-                   "spaces or commas (default: all; quick tier: nominal payload)")
+                   help="nominal initial-error payload friction noise delay delta-sweep mujoco, "
+                   "separated by spaces or commas (default: all; quick tier: nominal payload)")
     p.add_argument("--seeds", type=int, default=None, help="seeds per cell (5; quick: 2)")
     p.add_argument("--tier", choices=("quick", "full"), default="full",
                    help="full (default) or quick (CI: short runs)")

@@ -90,7 +90,8 @@ def test_bench_cli_writes_every_output_and_resumes(tmp_path):
 
 def test_scenarios_carry_their_documented_stresses():
     """Payload 20 % of the moving mass at the tool at T/2; friction 0.5 %/1 % of τ_max; noise;
-    one period of delay; MuJoCo with armature and damping — as the runs build them."""
+    one period of delay; MuJoCo with armature and damping; the soft start everywhere but in
+    initial-error — as the runs build them."""
     from nfdi.bench.suite import BenchSpec, moving_mass
     from nfdi.study.runner import build_run
 
@@ -110,6 +111,10 @@ def test_scenarios_carry_their_documented_stresses():
     assert built("nominal")[1].saturate and built("delay")[1].saturate
     plant = built("mujoco")[3]
     assert type(plant).__name__ == "MuJoCoPlant"
+    from nfdi.study.setup import SOFT_START
+
+    assert built("initial-error")[1].soft_start == 0.0  # the raw start: the transient kept
+    assert built("nominal")[1].soft_start == built("friction")[1].soft_start == SOFT_START
 
 
 def test_step_time_pass_times_every_controller_in_this_process():
@@ -119,3 +124,12 @@ def test_step_time_pass_times_every_controller_in_this_process():
     table = step_times(["two_link"], ["pd-g", "ct-perturbed"], duration=0.4)
     assert set(table["two_link"]) == {"pd-g", "ct-perturbed"}
     assert all(0.0 < v < 1e5 for v in table["two_link"].values())
+
+
+def test_tuning_scenario_has_the_test_scenarios_soft_start():
+    """The tuning scenario uses the same initial-error policy (the ArmSetup's soft start)."""
+    from nfdi.bench.tuning import tuning_scenario
+    from nfdi.study.setup import SOFT_START, ArmSetup
+
+    scenario = tuning_scenario(ArmSetup("two_link"), seed=100)
+    assert scenario.soft_start == SOFT_START and scenario.x0 is not None

@@ -109,3 +109,26 @@ def test_delta_sweep_takes_the_gain_rule_and_records_it(tmp_path, two_link):
     want = rule_gains(two_link, StateBox.from_robot(two_link), "dnf", 0.01).to_dict()
     assert used == want and used["delta"] == 0.01
     assert used["lam"] != [23.0, 25.0]  # the paper's Λ (for δ = 20 ms) is rescaled, not kept
+
+
+def test_soft_start_and_effort_limit_reach_the_scenario_and_the_gains(tmp_path, capsys, ur5):
+    """--soft-start T_S and --effort-limit TAU set the scenario's fields; the clip and the
+    controller's gain rule use the limit; the default is the ArmSetup's 0.5-s soft start."""
+    out = tmp_path / "soft"
+    rc = main(["simulate", "--robot", "ur5", "--controller", "ct", "--duration", "0.5",
+               "--soft-start", "0.3", "--effort-limit", "20", "--out", str(out), "--no-figures"])
+    assert rc == 0
+    r = Result.load(out / "result.npz")
+    sc = r.meta["scenario"]
+    assert sc["soft_start"] == 0.3 and sc["effort_limit"] == 20.0
+    assert np.abs(r.u).max() <= 20.0 and r.q_blend is not None
+    default = main(["simulate", "--robot", "ur5", "--controller", "ct", "--duration", "0.5",
+                    "--out", str(tmp_path / "default"), "--no-figures"])
+    assert default == 0
+    plain = Result.load(tmp_path / "default" / "result.npz")
+    assert plain.meta["scenario"]["soft_start"] == 0.5 and plain.meta["scenario"][
+        "effort_limit"] is None
+    kp, kp_urdf = (np.array(x.meta["controller"]["kp"]) for x in (r, plain))
+    assert np.all(kp <= kp_urdf) and np.any(kp < kp_urdf)  # designed for 20 N·m
+    rc = main(["simulate", "--effort-limit", "1,2,3", "--out", str(tmp_path / "bad")])
+    assert rc == 2 and "--effort-limit needs one value or 2" in capsys.readouterr().err

@@ -10,18 +10,21 @@ from nfdi.study import tuned_table
 from nfdi.study.presets import TUNED, TUNED_TABLE, presets_digest
 from nfdi.study.setup import ArmSetup
 
-#: presets_digest of main at 1fc8a32, when the table was the Python literal TUNED of
-#: presets.py (the gains are rounded to 4 significant digits before they are hashed).
+#: presets_digest of the gain presets (rounded to 4 significant digits before they are hashed):
+#: the two-link baselines' as at 1fc8a32, when the table was the Python literal TUNED of
+#: presets.py (hand-tuned, unchanged since); the others as the safe-defaults rule and its
+#: re-tuned table give them (docs/src/theory.md §9.2; two_link's dnf: DNFGains.tuned() with
+#: the after_clip field).
 MAIN_DIGESTS = {
-    ("two_link", "dnf"): "7e2be6b9c585e5e2",
+    ("two_link", "dnf"): "ea67db55a3d1e525",
     ("two_link", "pd-g"): "278794ab347fb5fb",
     ("two_link", "slotine-li"): "16decb88caa372aa",
     ("two_link", "dnn"): "2d2cde5d87d37f57",
-    ("ur5", "dnf"): "58eb11bfd1274b9b",
-    ("ur5", "ct-exact"): "06313ad3414f5f39",
-    ("ur5", "ct-perturbed"): "64355deb85ed8c6f",
-    ("panda", "slotine-li"): "c573c5dff014c2c3",
-    ("so100", "dnf"): "db0fcee0933628ca",
+    ("ur5", "dnf"): "75803b47aed59323",
+    ("ur5", "ct-exact"): "533e2dc84b2a89ee",
+    ("ur5", "ct-perturbed"): "533e2dc84b2a89ee",
+    ("panda", "slotine-li"): "48fd1600074f7f30",
+    ("so100", "dnf"): "8dc97e40b172f107",
 }
 
 
@@ -33,8 +36,8 @@ def arms():
 
 @pytest.mark.parametrize(("arm", "controller"), sorted(MAIN_DIGESTS))
 def test_presets_digest_is_the_one_of_the_python_literal(arms, arm, controller):
-    """The table moved to JSON with unchanged values: the gain presets hash as before, so saved
-    runs stay reusable."""
+    """The gain presets hash as pinned (a change of the rule or the table changes them, and
+    saved runs are re-run): the hand-tuned two-link baselines as when the table was a literal."""
     assert presets_digest(arms[arm], controller) == MAIN_DIGESTS[(arm, controller)]
 
 

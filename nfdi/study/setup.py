@@ -195,6 +195,9 @@ class ArmSetup:
             raise ConfigError(f"ArmSetup soft_start (T_s) must be ≥ 0 s, got {soft_start!r}")
         self.strict = bool(strict)
         self._centre = None if centre is None else np.array(centre, dtype=float)
+        if self._centre is not None and self._centre.shape != (self.robot.n,):
+            raise ConfigError(f"ArmSetup centre must have one value per joint ({self.robot.n}), "
+                              f"got {np.shape(centre)}")
         self._checked: dict[str, Any] = {}  # pre-flight reports by scenario
         self._models: dict[float, Any] = {}
         self._physical: dict[tuple[float, int], Any] = {}  # priors of the first model
@@ -317,6 +320,8 @@ class ArmSetup:
         actuators' ``effort`` limits, e.g. a scenario's ``effort_limit``; None: the URDF's)."""
         from nfdi.study.presets import gains_for
 
+        if effort is None:
+            return gains_for(self, controller)
         return gains_for(self, controller, effort=effort)
 
     # ------------------------------------------------------------------ scenario
@@ -414,9 +419,9 @@ class ArmSetup:
                                      reference=reference, **values))
 
     def checked(self, scenario: Any) -> Any:
-        """``scenario`` after its pre-flight check on this arm (:func:`~nfdi.study.preflight.
-        preflight`: warnings, or PreflightError with ``strict``), once per reference, run
-        length, δ and effort limits."""
+        """``scenario`` after its pre-flight check on this arm
+        (:func:`~nfdi.study.preflight.preflight`: warnings, or PreflightError with
+        ``strict``), once per reference, run length, δ and effort limits."""
         import json
 
         from nfdi.study.preflight import preflight

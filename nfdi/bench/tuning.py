@@ -10,14 +10,18 @@ default δ, on a *tuning* scenario the benchmark's test scenarios do not use:
   ArmSetup's soft start (the test scenarios' initial-error policy);
 - T = :data:`TUNING_DURATION` s, saturated at the URDF efforts, nominal plant;
 - seeds :data:`TUNING_SEEDS` (priors / perturbed models; the test seeds are 0..K−1) for the
-  seeded controllers, one run for the others.
+  seeded controllers, one run for the others;
+- and, for admissibility only, the same runs from the *raw* start (no soft start, as the
+  suite's ``initial-error`` scenario) over the first :data:`RAW_START_DURATION` s: a scale
+  the raw start makes diverge is not admissible, whatever its score.
 
 Score of a candidate: mean over seeds of the mean over joints of the RMS error after the first
-second (rad). A candidate is *admissible* when no run diverged and no run saturated more than
-:data:`MAX_SATURATION` of its steps after the first second; the search keeps the admissible
-candidate of lowest score whose next larger scale is admissible too (:func:`choose`: a
-one-step stability margin — on xarm7 the computed torque's largest admissible scale 2.83
-diverged within 0.06 s on the test scenario), or the lowest admissible, or the lowest score.
+second (rad). A candidate is *admissible* when no run (soft or raw start) diverged and no run
+saturated more than :data:`MAX_SATURATION` of its steps after the first second; the search
+keeps the admissible candidate of lowest score whose next larger scale is admissible too
+(:func:`choose`: a one-step stability margin — on xarm7 the computed torque's largest
+admissible scale 2.83 diverged within 0.06 s on the test scenario), or the lowest admissible,
+or the lowest score.
 It *meets* the tracking criterion when it is admissible and every joint's RMS error after
 1 s is ≤ :data:`TRACK_BAND` (the leaderboard's "tracks"); one that does not is reported
 with ``meets = False`` and its best gains, never dropped.
@@ -43,6 +47,7 @@ from nfdi.study.gain_rule import family_of
 __all__ = [
     "CANDIDATES",
     "MAX_SATURATION",
+    "RAW_START_DURATION",
     "TUNED_CONTROLLERS",
     "TUNING_DURATION",
     "TUNING_SEEDS",
@@ -60,9 +65,14 @@ __all__ = [
 #: The bandwidth scales tried, 2^(k/2) for k = −4..3.
 CANDIDATES: tuple[float, ...] = (0.25, 0.354, 0.5, 0.707, 1.0, 1.414, 2.0, 2.828)
 #: Prior / perturbation seeds of the tuning runs (disjoint from the test seeds 0..K−1).
-TUNING_SEEDS: tuple[int, ...] = (100, 101)
+#: Five: with two (100, 101) the search kept scales at which kinova's DNF diverged on 3 of
+#: 8 other prior seeds after 2–3 s and so100's raw start diverged at the first step.
+TUNING_SEEDS: tuple[int, ...] = (100, 101, 102, 103, 104)
 #: Tuning run length (s).
 TUNING_DURATION = 3.0
+#: Length of the raw-start admissibility runs (s): the raw start's blow-up comes in the
+#: first steps.
+RAW_START_DURATION = 1.0
 #: A candidate is admissible when it saturates at most this fraction of the steps after 1 s.
 MAX_SATURATION = 0.2
 #: ... and the chosen one *meets* the criterion when every joint's RMS is within this (rad).
@@ -92,8 +102,13 @@ def tuning_reference(arm: Any) -> Any:
     return SinusoidReference(amp, np.full(robot.n, 1.7), phases=phases, offsets=centre)
 
 
-def tuning_scenario(arm: Any, seed: int) -> Any:
-    """The tuning scenario of an ArmSetup at its δ, noise-free (``seed`` recorded)."""
+def tuning_scenario(arm: Any, seed: int, *, raw_start: bool = False) -> Any:
+    """The tuning scenario of an ArmSetup at its δ, noise-free (``seed`` recorded); with
+    ``raw_start`` the admissibility run: no soft start, :data:`RAW_START_DURATION` s."""
+    if raw_start:
+        return arm.scenario(RAW_START_DURATION, reference=tuning_reference(arm),
+                            saturate=True, seed=seed, soft_start=0.0,
+                            name=f"tuning-raw-start-{arm.robot.name}")
     return arm.scenario(TUNING_DURATION, reference=tuning_reference(arm), saturate=True,
                         seed=seed, name=f"tuning-{arm.robot.name}")
 
@@ -111,21 +126,29 @@ def run_metrics(result: Any, diverged: bool) -> dict[str, Any]:
 
 
 def _candidate_runs(arm: Any, controller: str, scale: float) -> list[dict[str, Any]]:
+    """The scored runs of one candidate, and its raw-start runs (``"raw_start": True``)."""
+    seeds = TUNING_SEEDS if controller in SEEDED else (None,)
+    runs = [_one_run(arm, controller, scale, seed, raw_start=False) for seed in seeds]
+    raw = [_one_run(arm, controller, scale, seed, raw_start=True) for seed in seeds]
+    return runs + raw
+
+
+def _one_run(arm: Any, controller: str, scale: float, seed: int | None, *,
+             raw_start: bool) -> dict[str, Any]:
     from nfdi.sim.closed_loop import simulate
     from nfdi.study.presets import gains_for
 
-    seeds = TUNING_SEEDS if controller in SEEDED else (None,)
-    gains = gains_for(arm, controller, scale)
-    runs = []
-    for seed in seeds:
-        scenario = tuning_scenario(arm, seed or 0)
-        ctrl = arm.controller(controller, seed=seed, scenario=scenario, **gains)
-        try:
-            result, diverged = simulate(arm.robot, ctrl, scenario, progress=False), False
-        except DivergenceError as exc:
-            result, diverged = exc.partial_result, True
-        runs.append({"seed": seed, **run_metrics(result, diverged)})
-    return runs
+    scenario = tuning_scenario(arm, seed or 0, raw_start=raw_start)
+    ctrl = arm.controller(controller, seed=seed, scenario=scenario,
+                          **gains_for(arm, controller, scale))
+    try:
+        result, diverged = simulate(arm.robot, ctrl, scenario, progress=False), False
+    except DivergenceError as exc:
+        result, diverged = exc.partial_result, True
+    if raw_start:
+        return {"seed": seed, "raw_start": True, "diverged": diverged,
+                "diverged_at": float(result.t[-1]) if diverged else None}
+    return {"seed": seed, **run_metrics(result, diverged)}
 
 
 @functools.lru_cache(maxsize=16)
@@ -137,11 +160,12 @@ def _tuning_arm(name: str) -> Any:
 
 
 def _candidate_summary(scale: float, runs: list[dict[str, Any]]) -> dict[str, Any]:
+    scored = [r for r in runs if not r.get("raw_start")]
     diverged = any(r["diverged"] for r in runs)
-    score = math.inf if diverged else float(np.mean([np.mean(r["rms"]) for r in runs]))
-    sat = None if diverged else max(r["saturation"] for r in runs)
+    score = math.inf if diverged else float(np.mean([np.mean(r["rms"]) for r in scored]))
+    sat = None if diverged else max(r["saturation"] for r in scored)
     admissible = (not diverged) and sat <= MAX_SATURATION
-    worst = None if diverged else max(max(r["rms"]) for r in runs)
+    worst = None if diverged else max(max(r["rms"]) for r in scored)
     return {"scale": scale, "score": score, "max_saturation": sat, "diverged": diverged,
             "admissible": admissible, "worst_joint_rms": worst,
             "tracks": admissible and worst <= TRACK_BAND, "runs": runs}

@@ -133,3 +133,21 @@ def test_tuning_scenario_has_the_test_scenarios_soft_start():
 
     scenario = tuning_scenario(ArmSetup("two_link"), seed=100)
     assert scenario.soft_start == SOFT_START and scenario.x0 is not None
+
+
+def test_tuning_raw_start_runs_decide_admissibility_not_the_score():
+    """A candidate whose raw-start run diverged is not admissible; its scored runs alone give
+    the score, and a raw-start run is the short, soft-start-free scenario."""
+    from nfdi.bench.tuning import RAW_START_DURATION, _candidate_summary, tuning_scenario
+    from nfdi.study.setup import ArmSetup
+
+    scored = [{"seed": 100, "diverged": False, "rms": [1e-3, 3e-3], "saturation": 0.0,
+               "diverged_at": None}]
+    ok_raw = [{"seed": 100, "raw_start": True, "diverged": False, "diverged_at": None}]
+    bad_raw = [{"seed": 100, "raw_start": True, "diverged": True, "diverged_at": 0.005}]
+    good = _candidate_summary(1.0, scored + ok_raw)
+    assert good["admissible"] and good["score"] == pytest.approx(2e-3)
+    bad = _candidate_summary(1.0, scored + bad_raw)
+    assert not bad["admissible"] and bad["diverged"]
+    raw = tuning_scenario(ArmSetup("two_link"), seed=100, raw_start=True)
+    assert raw.soft_start == 0.0 and raw.duration == RAW_START_DURATION

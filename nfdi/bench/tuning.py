@@ -246,7 +246,7 @@ def meets_criterion(rec: dict[str, Any]) -> bool:
     best = choose(rec["candidates"])
     if not best["admissible"]:
         return False
-    return max(max(r["rms"]) for r in best["runs"]) <= TRACK_BAND
+    return max(max(r["rms"]) for r in best["runs"] if not r.get("raw_start")) <= TRACK_BAND
 
 
 def tuned_entries(results: Iterable[dict[str, Any]]) -> dict[str, dict[str, dict[str, Any]]]:

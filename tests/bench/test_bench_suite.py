@@ -151,3 +151,17 @@ def test_tuning_raw_start_runs_decide_admissibility_not_the_score():
     assert not bad["admissible"] and bad["diverged"]
     raw = tuning_scenario(ArmSetup("two_link"), seed=100, raw_start=True)
     assert raw.soft_start == 0.0 and raw.duration == RAW_START_DURATION
+
+
+def test_tuning_meets_criterion_reads_the_scored_runs_only():
+    """A search record whose chosen candidate has raw-start runs (no RMS) still gets its
+    verdict from the scored runs."""
+    from nfdi.bench.tuning import _candidate_summary, meets_criterion
+
+    scored = [{"seed": 100, "diverged": False, "rms": [1e-3, 3e-3], "saturation": 0.0,
+               "diverged_at": None}]
+    raw = [{"seed": 100, "raw_start": True, "diverged": False, "diverged_at": None}]
+    cands = [_candidate_summary(s, scored + raw) for s in (1.0, 2.0)]
+    assert meets_criterion({"candidates": cands})
+    far = [{**scored[0], "rms": [1e-3, 0.2]}]
+    assert not meets_criterion({"candidates": [_candidate_summary(1.0, far + raw)]})

@@ -24,7 +24,7 @@ MAIN_DIGESTS = {
     ("ur5", "ct-exact"): "533e2dc84b2a89ee",
     ("ur5", "ct-perturbed"): "533e2dc84b2a89ee",
     ("panda", "slotine-li"): "48fd1600074f7f30",
-    ("so100", "dnf"): "8dc97e40b172f107",
+    ("so100", "dnf"): "2427d21b4fea7762",
 }
 
 

@@ -1,6 +1,6 @@
 """Layering: every module of nfdi imports only its own layer or the layers below.
 
-robot → fuzzy → control → sim → viz → study → bench → cli; the package root, ``errors``,
+robot → fuzzy → control → sim → viz → study → bench → deploy → cli; the package root, ``errors``,
 ``_checks``, ``_archive``, ``budget`` and the URDF reader (``nfdi.robot.urdf``) are layer 0
 (docs/src/architecture.md); ``nfdi.urdf`` is an alias of ``nfdi.robot.urdf`` kept for old
 imports, so it sits with the robot package. The benchmark suite's former modules in the study
@@ -21,8 +21,8 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 LAYERS = {"": 0, "errors": 0, "_checks": 0, "_archive": 0, "budget": 0, "urdf": 1, "robot": 1,
-          "fuzzy": 2, "control": 3, "sim": 4, "viz": 5, "study": 6, "bench": 7, "cli": 8,
-          "__main__": 8}
+          "fuzzy": 2, "control": 3, "sim": 4, "viz": 5, "study": 6, "bench": 7, "deploy": 8,
+          "cli": 9, "__main__": 9}
 #: Deprecated aliases (kept until nfdi 0.2.0) → the new modules they may import.
 MOVED = {
     "nfdi.study.bench": {"nfdi.bench", "nfdi.bench.suite", "nfdi.bench.runs",
@@ -82,8 +82,9 @@ def test_every_module_imports_downward():
 
 
 def test_bench_sits_between_study_and_cli():
-    """The benchmark suite is its own layer: above the study layer, below the command line."""
-    assert LAYERS["study"] < LAYERS["bench"] < LAYERS["cli"]
+    """The benchmark suite is its own layer: above the study layer, below the command line;
+    nfdi.deploy (the C++ library's Python side) sits above both, below the command line."""
+    assert LAYERS["study"] < LAYERS["bench"] < LAYERS["deploy"] < LAYERS["cli"]
     assert _layer("nfdi.bench.suite") == LAYERS["bench"]
     assert all(_layer(old) == LAYERS["study"] for old in MOVED)
 

@@ -25,8 +25,10 @@ def test_every_subpackage_is_listed():
 
 @pytest.mark.skipif(sys.version_info < (3, 11), reason="tomllib needs Python 3.11")
 def test_every_data_file_of_the_package_is_package_data():
-    """Each file of nfdi/ that is not Python (e.g. the tuned-gains table) matches a pattern of
-    its package's [tool.setuptools.package-data] (or it would not install)."""
+    """Each file of nfdi/ that is not Python (e.g. the tuned-gains table, the C++ sources of
+    nfdi.deploy) matches a pattern of its package's [tool.setuptools.package-data] — the
+    nearest folder with an __init__.py, the pattern relative to it — or it would not
+    install."""
     import fnmatch
 
     import tomllib
@@ -38,9 +40,12 @@ def test_every_data_file_of_the_package_is_package_data():
     assert files, "nfdi/ has no data file (the tuned-gains table is one)"
     unlisted = []
     for path in files:
-        package = ".".join(path.parent.relative_to(ROOT).parts)
+        home = next(d for d in path.parents if (d / "__init__.py").is_file())
+        package = ".".join(home.relative_to(ROOT).parts)
+        name = path.relative_to(home).as_posix()
         patterns = data.get(package, [])
-        if not any(fnmatch.fnmatch(path.name, pattern) for pattern in patterns):
+        if not any(fnmatch.fnmatch(name, pattern) and name.count("/") == pattern.count("/")
+                   for pattern in patterns):
             unlisted.append(path.relative_to(ROOT).as_posix())
     assert unlisted == []
 

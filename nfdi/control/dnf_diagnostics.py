@@ -118,6 +118,18 @@ class DNFReadouts:
         return weights_to_paper_layout(W.reshape(self.n, self.K, self.m).transpose(2, 0, 1))
 
     @property
+    def prior_blocks(self) -> np.ndarray:
+        """The priors as per-rule blocks [M_i^0 | A_i^0 | b_i^0] (m, n, 3n+1) (a copy)."""
+        return self._PW[: self._nk].reshape(self.n, self.K, self.m).transpose(2, 0, 1).copy()
+
+    @property
+    def prior_weight(self) -> np.ndarray | None:
+        """W_0 (n, (3n+1) m) in the paper's column order (eq. (22)), None when 0 (a copy)."""
+        if self._W0 is None:
+            return None
+        return weights_to_paper_layout(self._W0.reshape(self.n, self.K, self.m).transpose(2, 0, 1))
+
+    @property
     def regressor(self) -> np.ndarray:
         """Y(k) of the last step in the paper's order (eq. (22))."""
         if self._phi_prev is None:

@@ -312,6 +312,15 @@ class Robot(FastPaths, Modifications):
         return self.velocity_limit.copy()
 
     @property
+    def locked_joint_positions(self) -> dict[str, tuple[float, ...]]:
+        """The configuration each locked joint is held at, by name (Pinocchio's neutral
+        configuration of the full model: 0 for revolute and prismatic joints)."""
+        full = self._full_model
+        return {name: tuple(float(v) for v in self._q_lock[full.idx_qs[jid]:
+                                                          full.idx_qs[jid] + full.nqs[jid]])
+                for name, jid in zip(self.locked_joints, self._lock_ids, strict=True)}
+
+    @property
     def end_effector_frame(self) -> str:
         """Name of the last body frame attached to the last joint (e.g. ``tool0``)."""
         names = [f.name for f in self.model.frames

@@ -1,0 +1,71 @@
+// The data directory nfdi writes for one arm's DNF controller (docs/src/deploy-format.md):
+// dnf.json (format, law version, robot, gains, the sector model's antecedents, the priors,
+// the weights) and the URDF text it names. read_data_directory checks every field and
+// returns the values the law needs; it throws DataError naming the file and the field.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "arm_model.hpp"
+
+namespace nfdi {
+
+struct DataError : std::runtime_error {
+  DataError(int status, const std::string& message)
+      : std::runtime_error(message), status(status) {}
+  int status;  // an nfdi_status
+};
+
+enum class LearningLaw { Normalized, Printed, Off };
+enum class Structure { Product, Additive };
+enum class PremiseKind { Entries, Paper };
+
+struct Entry {
+  char group;  // 'D', 'C' or 'g'
+  int a, b;    // 0-based; b = 0 for g; a <= b for D
+};
+
+struct DnfData {
+  // robot
+  std::string robot_name;
+  int n = 0;
+  std::vector<std::string> joint_names;
+  std::string fingerprint;
+  std::string urdf_xml;
+  std::vector<LockedJoint> locked;
+  std::vector<double> effort_limit;  // n, +inf where not limited
+  // gains: the resolved per-joint values (nfdi.control.gains.ResolvedGains) and the choices
+  double delta = 0.0;                      // δ
+  std::vector<double> lam, r0, r, eta, a;  // Λ, r_0, r, η, a(k)
+  double alpha_M = 0.0;                    // α_M
+  double sigma = 0.0;                      // σ
+  double alpha0 = 0.0;                     // α_0
+  double p_start = 0.0, p_min = 0.0, p_max = 0.0;  // p (weight bound)
+  double h_start = 0.0, h_min = 0.0, h_max = 0.0;  // h (G = h I)
+  bool adaptive = true;         // vsc_adaptation
+  bool derived = false;         // sector_denominator
+  LearningLaw learning_law = LearningLaw::Normalized;
+  bool previous_regressor = true;  // learning_regressor
+  bool anti_windup = true;
+  bool use_un = true;
+  bool theta_measured = true;  // theta_source
+  // the sector model's antecedents
+  Structure structure = Structure::Product;
+  PremiseKind premise_kind = PremiseKind::Entries;
+  std::vector<Entry> entries;   // premise_kind == Entries
+  double paper[6] = {0, 0, 0, 0, 0, 0};  // beta_c, beta_s, a4, b4, a5, b5
+  int p = 0;                    // premises
+  int m = 0;                    // rules
+  std::vector<double> z_lower, z_upper;        // p
+  std::vector<double> box_lower, box_upper;    // 2n, empty: no box
+  // priors M_i^0 (m, n, n), A_i^0 (m, n, 2n), b_i^0 (m, n), row-major
+  std::vector<double> M0, A0, b0;
+  // weights in the paper's layout (n, (3n+1) m), row-major: W_0 (empty: 0) and Ŵ(0)
+  std::vector<double> W0, W_start;
+};
+
+DnfData read_data_directory(const std::string& directory);
+
+}  // namespace nfdi

@@ -1,0 +1,223 @@
+"""Is the C++ step the Python law? Two checks, for any arm, scenario and seed.
+
+(a) :func:`replay_parity`: the C library and the Python DNF stepped on one recorded run of the
+Python loop — x(k), x_d(k), x_d(k+1) and the torque the actuators applied — compared at every
+step: the torque, Ŵ, x̂ and the sector-hit, saturation and anti-windup flags (a flag may differ
+only where the Python value lies within 1e-12 of its switch: those steps are listed apart).
+
+(b) :func:`closed_loop_parity`: the C library (through :class:`CppDNFController`) in nfdi's own
+loop against the Python loop, measured against the Python loop's own sensitivity: the same run
+from x(0) + 1e-13 on joint 1 (some arms' loops amplify a 1e-13 nudge to 1e-5 within seconds:
+that is the loop, not the port).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from nfdi.deploy.replay import RecordingController, Replay
+
+__all__ = [
+    "TOLERANCES",
+    "ClosedLoopParity",
+    "RecordedRun",
+    "ReplayParity",
+    "closed_loop_parity",
+    "record_run",
+    "replay_parity",
+]
+
+#: The per-step bounds of (a): |Δu| ≤ 1e-10 max_k |u(k)|, |ΔŴ| ≤ 1e-10 max |Ŵ|,
+#: |Δx̂| ≤ 1e-12 (1 + |x̂|); a flag's switch counts as near within 1e-12 (relative).
+TOLERANCES = {"u": 1e-10, "W": 1e-10, "x_hat": 1e-12, "switch": 1e-12}
+_NUDGE = 1e-13
+
+
+@dataclass(frozen=True)
+class RecordedRun:
+    """A Python closed-loop run: what its controller was given, asked and told.
+
+    Attributes:
+        replay: x(k), x_d(k), x_d(k+1), the applied torque (K steps).
+        commanded: the torque the controller asked for, u_c(k) (K, n).
+        saturated: whether the loop clipped u_c(k) (K,).
+        effort_limit: the loop's clip (n,), inf where unlimited.
+        result: the run's Result.
+    """
+
+    replay: Replay
+    commanded: np.ndarray
+    saturated: np.ndarray
+    effort_limit: np.ndarray
+    result: Any
+
+
+def record_run(controller: Any, plant: Any, scenario: Any) -> RecordedRun:
+    """Run ``controller`` on ``plant`` through ``scenario`` (nfdi.simulate) and record it."""
+    from nfdi.sim.closed_loop import simulate
+    from nfdi.sim.plant import as_plant
+
+    rec = RecordingController(controller)
+    result = simulate(plant, rec, scenario, progress=False)
+    robot = as_plant(plant).robot
+    effort = np.asarray(robot.effort_limit, dtype=float) if scenario.saturate else \
+        np.full(robot.n, np.inf)
+    return RecordedRun(rec.replay(result.u), np.array(rec.commanded),
+                       np.array(rec.saturated, dtype=bool), effort, result)
+
+
+@dataclass
+class ReplayParity:
+    """The result of :func:`replay_parity` (relative deviations, the worst over the run).
+
+    Attributes:
+        steps: the steps compared.
+        du: max_k |Δu(k)| / max_k |u(k)|.
+        dW: max_k |ΔŴ(k)| / max_k |Ŵ(k)|.
+        dx_hat: max_k max_i |Δx̂_i(k)| / (1 + |x̂_i(k)|).
+        counts: steps at which each flag was set in the Python run (sector_hit, saturated,
+            learning_frozen).
+        mismatches: steps at which a flag differs away from its switch (must be empty).
+        near_switch: steps at which a flag differs with the Python value within 1e-12 of its
+            switch (allowed, listed).
+        replay_exact: the replayed Python controller gave the recorded torques bit for bit.
+    """
+
+    steps: int
+    du: float
+    dW: float
+    dx_hat: float
+    counts: dict[str, int]
+    mismatches: dict[str, list[int]] = field(default_factory=dict)
+    near_switch: dict[str, list[int]] = field(default_factory=dict)
+    replay_exact: bool = True
+
+    @property
+    def ok(self) -> bool:
+        """Every bound of :data:`TOLERANCES` met and no flag mismatch."""
+        return (self.du <= TOLERANCES["u"] and self.dW <= TOLERANCES["W"]
+                and self.dx_hat <= TOLERANCES["x_hat"] and self.replay_exact
+                and not any(self.mismatches.values()))
+
+    def summary(self) -> str:
+        """One line: the three deviations, the flag counts and the near-switch steps."""
+        counts = ", ".join(f"{k} {v}" for k, v in self.counts.items())
+        near = sum(len(v) for v in self.near_switch.values())
+        bad = sum(len(v) for v in self.mismatches.values())
+        return (f"{self.steps} steps: |Δu| {self.du:.2e}, |ΔŴ| {self.dW:.2e}, "
+                f"|Δx̂| {self.dx_hat:.2e} (relative); flags set: {counts}; differing flags: "
+                f"{bad} ({near} near a switch)")
+
+
+def _sector_margin(diag: dict[str, Any]) -> float:
+    """| max_l |s_e,l / A_l| − 1 |: how far the step's sector hit was from switching."""
+    return abs(float(np.max(np.abs(diag["Se"] / diag["sector"]))) - 1.0)
+
+
+def _clip_margin(u: np.ndarray, effort: np.ndarray) -> float:
+    """min_l | |u_l| − τ_l | / τ_l over the limited joints: how far a clip was from switching."""
+    limited = np.isfinite(effort)
+    if not limited.any():
+        return np.inf
+    return float(np.min(np.abs(np.abs(u[limited]) - effort[limited]) / effort[limited]))
+
+
+def replay_parity(python: Any, cpp: Any, run: RecordedRun) -> ReplayParity:
+    """Step ``python`` (a DNFController) and ``cpp`` (a CppDNFController of the same data) on
+    ``run``'s recorded inputs and compare them at every step (module docstring, part (a)).
+
+    The Python controller is told the recorded clip (``notify_saturation``); the C library
+    the torque the loop would apply to its own command (``notify_applied(clip(u_c))``), so
+    that its saturation flag is its own. Both are reset first at the run's x(0), x_d(0). BLAS
+    runs one thread, as in nfdi's loop (a multi-threaded BLAS call on the DNF's weights costs
+    up to 1000 × more on a busy machine).
+    """
+    from nfdi.sim.closed_loop import blas_thread_limit
+
+    with blas_thread_limit(1):
+        return _replay(python, cpp, run)
+
+
+def _replay(python: Any, cpp: Any, run: RecordedRun) -> ReplayParity:
+    rp, effort, tol = run.replay, run.effort_limit, TOLERANCES["switch"]
+    python.reset(rp.x[0], rp.xd[0])
+    cpp.reset(rp.x[0], rp.xd[0])
+    names = ("sector_hit", "saturated", "learning_frozen")
+    counts = dict.fromkeys(names, 0)
+    mismatches: dict[str, list[int]] = {k: [] for k in names}
+    near: dict[str, list[int]] = {k: [] for k in names}
+    du = u_max = dW = W_max = dx = 0.0
+    exact = True
+    clip_near_prev = False
+    for k in range(rp.steps):
+        u_py = python.step(k, rp.x[k], rp.xd[k], rp.xd1[k])
+        u_c = cpp.step(k, rp.x[k], rp.xd[k], rp.xd1[k])
+        exact = exact and bool(np.array_equal(u_py, run.commanded[k]))
+        du, u_max = max(du, float(np.max(np.abs(u_c - u_py)))), max(u_max, float(
+            np.max(np.abs(u_py))))
+        W_py = python.weights
+        dW, W_max = max(dW, float(np.max(np.abs(cpp.weights - W_py)))), max(
+            W_max, float(np.max(np.abs(W_py))))
+        x_py = python.dnf_state
+        dx = max(dx, float(np.max(np.abs(cpp.dnf_state - x_py) / (1.0 + np.abs(x_py)))))
+        diag = python.diagnostics()
+        status = cpp.status()
+        clip_near = _clip_margin(u_py, effort) <= tol
+        python.notify_saturation(bool(run.saturated[k]))
+        cpp.notify_applied(np.minimum(np.maximum(u_c, -effort), effort))
+        status_after = cpp.status()
+        flags = {
+            "sector_hit": (bool(diag["sector_hit"]), bool(status.sector_hit),
+                           _sector_margin(diag) <= tol),
+            "saturated": (bool(run.saturated[k]), bool(status_after.saturated), clip_near),
+            "learning_frozen": (bool(diag["learning_frozen"]), bool(status.learning_frozen),
+                                clip_near_prev),
+        }
+        for name, (mine, theirs, is_near) in flags.items():
+            counts[name] += mine
+            if mine != theirs:
+                (near if is_near else mismatches)[name].append(k)
+        clip_near_prev = clip_near
+    return ReplayParity(rp.steps, du / max(u_max, 1e-300), dW / max(W_max, 1e-300), dx,
+                        counts, mismatches, near, exact)
+
+
+@dataclass(frozen=True)
+class ClosedLoopParity:
+    """The result of :func:`closed_loop_parity`.
+
+    Attributes:
+        dq: max |q_cpp − q_py| over the run (rad or m).
+        drift: max |q_py' − q_py|, the Python loop run again from x(0) + 1e-13 on joint 1.
+        bound: max(1e-9, 10 drift), the bound dq must meet.
+    """
+
+    dq: float
+    drift: float
+    bound: float
+
+    @property
+    def ok(self) -> bool:
+        """dq ≤ bound."""
+        return self.dq <= self.bound
+
+
+def closed_loop_parity(python: Any, cpp: Any, plant: Any, scenario: Any) -> ClosedLoopParity:
+    """Run ``python`` and ``cpp`` in nfdi's loop on one scenario, and ``python`` again from
+    x(0) + 1e-13 on joint 1 (module docstring, part (b))."""
+    from nfdi.sim.closed_loop import simulate
+
+    base = simulate(plant, python, scenario, progress=False)
+    x0 = np.concatenate([base.q[0], base.qd[0]])
+    x0[0] += _NUDGE
+    nudged = simulate(plant, python, scenario.replace(x0=x0), progress=False)
+    ported = simulate(plant, cpp, scenario, progress=False)
+    steps = min(len(base.q), len(nudged.q), len(ported.q))
+    drift = float(np.max(np.abs(nudged.q[:steps] - base.q[:steps])))
+    dq = float(np.max(np.abs(ported.q[:steps] - base.q[:steps])))
+    if len(ported.q) != len(base.q):
+        dq = np.inf  # one diverged and the other did not
+    return ClosedLoopParity(dq, drift, max(1e-9, 10.0 * drift))

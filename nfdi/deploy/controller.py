@@ -130,8 +130,9 @@ class CppDNFController(Controller):
         self._lib.nfdi_dnf_notify_saturation(self._handle, int(bool(saturated)))
 
     def notify_applied(self, u: np.ndarray, saturated: bool | None = None) -> None:
-        """nfdi_dnf_notify_applied: the torque applied over the last period (the library
-        compares it with the step's torque; ``saturated`` is not needed)."""
+        """nfdi_dnf_notify_applied: the torque applied over the last period. The library
+        decides ``saturated`` itself (u differs from the step's torque), as nfdi's loop does;
+        after a clip it realigns the DNF state (``DNFGains.after_clip``)."""
         self._applied[:] = np.asarray(u, dtype=float)
         code = self._lib.nfdi_dnf_notify_applied(self._handle, _ptr(self._applied), self.n)
         if code != 0:
@@ -166,10 +167,11 @@ class CppDNFController(Controller):
         return out
 
     def diagnostics(self) -> dict[str, Any]:
-        """p, h, sector_hit, learning_frozen, premise_clipped, outside_box of the last step."""
+        """p, h, sector_hit, learning_frozen, realigned, premise_clipped, outside_box of the
+        last step."""
         s = self.status()
         return {"p": s.weight_bound, "h": s.vsc_gain, "sector_hit": bool(s.sector_hit),
-                "learning_frozen": bool(s.learning_frozen),
+                "learning_frozen": bool(s.learning_frozen), "realigned": bool(s.realigned),
                 "premise_clipped": int(s.premise_clipped), "outside_box": int(s.outside_box)}
 
     def config(self) -> dict[str, Any]:

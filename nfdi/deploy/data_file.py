@@ -31,7 +31,7 @@ import numpy as np
 from nfdi.control.dnf import LAW_VERSION, DNFController
 from nfdi.errors import ConfigError, SerializationError
 
-__all__ = ["DATA_FILE", "FORMAT", "FORMAT_VERSION", "URDF_FILE", "data_document",
+__all__ = ["DATA_FILE", "EXTENSIONS", "FORMAT", "FORMAT_VERSION", "URDF_FILE", "data_document",
            "write_data_directory"]
 
 FORMAT = "nfdi.deploy.dnf"
@@ -53,7 +53,25 @@ def _limits(values: Any) -> list[float | None]:
     return [float(v) if np.isfinite(v) else None for v in np.asarray(values, dtype=float)]
 
 
+#: The DNF's extensions beyond the paper's law that the data file reserves a field for (null
+#: in format version 1: the C library refuses any other value, by the field's name).
+EXTENSIONS = ("velocity_estimate", "predictor")
+
+
+def _wrapped_dnf(controller: Any) -> bool:
+    """Whether ``controller`` is another controller around a DNFController (a velocity
+    estimate or a predictor in front of it)."""
+    return any(isinstance(getattr(controller, attr, None), DNFController)
+               for attr in ("inner", "controller", "wrapped"))
+
+
 def _check_controller(controller: Any) -> None:
+    if _wrapped_dnf(controller):
+        raise ConfigError(
+            f"the controller is a {type(controller).__name__} around the DNF (a velocity "
+            f"estimate or a latency predictor): the C++ library implements the DNF law alone "
+            f"(format version {FORMAT_VERSION} reserves the fields {', '.join(EXTENSIONS)} as "
+            f"null); deploy the DNF without it")
     if type(controller) is not DNFController:
         raise ConfigError(
             f"the C++ library implements nfdi's DNFController; got {type(controller).__name__} "
@@ -145,6 +163,7 @@ def data_document(controller: DNFController, *, effort_limit: Any = None) -> tup
                    "b": _array(blocks[:, :, 3 * n])},
         "weights": {"W0": None if W0 is None else _array(W0),
                     "W_start": _array(_initial_weights(controller))},
+        "velocity_estimate": None,
         "predictor": None,
     }
     return doc, urdf

@@ -34,6 +34,7 @@ class StatusInfo(ctypes.Structure):
     _fields_ = [("weight_bound", ctypes.c_double), ("vsc_gain", ctypes.c_double),
                 ("sector_scale", ctypes.c_double), ("sector_hit", ctypes.c_int),
                 ("learning_frozen", ctypes.c_int), ("saturated", ctypes.c_int),
+                ("realigned", ctypes.c_int),
                 ("premise_clipped", ctypes.c_int), ("outside_box", ctypes.c_long),
                 ("steps", ctypes.c_long)]
 

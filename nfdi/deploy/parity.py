@@ -26,6 +26,7 @@ __all__ = [
     "RecordedRun",
     "ReplayParity",
     "closed_loop_parity",
+    "loop_effort_limit",
     "record_run",
     "replay_parity",
 ]
@@ -62,11 +63,17 @@ def record_run(controller: Any, plant: Any, scenario: Any) -> RecordedRun:
 
     rec = RecordingController(controller)
     result = simulate(plant, rec, scenario, progress=False)
-    robot = as_plant(plant).robot
-    effort = np.asarray(robot.effort_limit, dtype=float) if scenario.saturate else \
-        np.full(robot.n, np.inf)
+    effort = loop_effort_limit(as_plant(plant).robot, scenario)
     return RecordedRun(rec.replay(result.u), np.array(rec.commanded),
                        np.array(rec.saturated, dtype=bool), effort, result)
+
+
+def loop_effort_limit(robot: Any, scenario: Any) -> np.ndarray:
+    """The clip of nfdi's loop (n,): ``Scenario.effort_limit`` or the robot's URDF limits
+    when the scenario saturates, inf otherwise (and where unlimited)."""
+    if not scenario.saturate:
+        return np.full(robot.n, np.inf)
+    return np.array(scenario.effort_limits(robot.effort_limit), dtype=float)
 
 
 @dataclass
@@ -79,7 +86,7 @@ class ReplayParity:
         dW: max_k |ΔŴ(k)| / max_k |Ŵ(k)|.
         dx_hat: max_k max_i |Δx̂_i(k)| / (1 + |x̂_i(k)|).
         counts: steps at which each flag was set in the Python run (sector_hit, saturated,
-            learning_frozen).
+            learning_frozen, realigned: the DNF state moved after a clip).
         mismatches: steps at which a flag differs away from its switch (must be empty).
         near_switch: steps at which a flag differs with the Python value within 1e-12 of its
             switch (allowed, listed).
@@ -129,9 +136,11 @@ def replay_parity(python: Any, cpp: Any, run: RecordedRun) -> ReplayParity:
     """Step ``python`` (a DNFController) and ``cpp`` (a CppDNFController of the same data) on
     ``run``'s recorded inputs and compare them at every step (module docstring, part (a)).
 
-    The Python controller is told the recorded clip (``notify_saturation``); the C library
-    the torque the loop would apply to its own command (``notify_applied(clip(u_c))``), so
-    that its saturation flag is its own. Both are reset first at the run's x(0), x_d(0). BLAS
+    The Python controller is told what the loop applied (``notify_applied(u, saturated)``,
+    recorded); the C library the torque the loop would apply to its own command
+    (``notify_applied(clip(u_c))``), so that its saturation flag and its realignment are its
+    own. x̂ is compared after the notification (the realigned state the next step starts
+    from). Both are reset first at the run's x(0), x_d(0). BLAS
     runs one thread, as in nfdi's loop (a multi-threaded BLAS call on the DNF's weights costs
     up to 1000 × more on a busy machine).
     """
@@ -145,7 +154,7 @@ def _replay(python: Any, cpp: Any, run: RecordedRun) -> ReplayParity:
     rp, effort, tol = run.replay, run.effort_limit, TOLERANCES["switch"]
     python.reset(rp.x[0], rp.xd[0])
     cpp.reset(rp.x[0], rp.xd[0])
-    names = ("sector_hit", "saturated", "learning_frozen")
+    names = ("sector_hit", "saturated", "learning_frozen", "realigned")
     counts = dict.fromkeys(names, 0)
     mismatches: dict[str, list[int]] = {k: [] for k in names}
     near: dict[str, list[int]] = {k: [] for k in names}
@@ -161,15 +170,18 @@ def _replay(python: Any, cpp: Any, run: RecordedRun) -> ReplayParity:
         W_py = python.weights
         dW, W_max = max(dW, float(np.max(np.abs(cpp.weights - W_py)))), max(
             W_max, float(np.max(np.abs(W_py))))
-        x_py = python.dnf_state
-        dx = max(dx, float(np.max(np.abs(cpp.dnf_state - x_py) / (1.0 + np.abs(x_py)))))
         diag = python.diagnostics()
         status = cpp.status()
         clip_near = _clip_margin(u_py, effort) <= tol
-        python.notify_saturation(bool(run.saturated[k]))
+        x_assigned = python.dnf_state
+        python.notify_applied(rp.applied[k], bool(run.saturated[k]))
         cpp.notify_applied(np.minimum(np.maximum(u_c, -effort), effort))
         status_after = cpp.status()
+        x_py = python.dnf_state
+        dx = max(dx, float(np.max(np.abs(cpp.dnf_state - x_py) / (1.0 + np.abs(x_py)))))
         flags = {
+            "realigned": (not np.array_equal(x_py, x_assigned), bool(status_after.realigned),
+                          clip_near),
             "sector_hit": (bool(diag["sector_hit"]), bool(status.sector_hit),
                            _sector_margin(diag) <= tol),
             "saturated": (bool(run.saturated[k]), bool(status_after.saturated), clip_near),

@@ -38,7 +38,7 @@ class Replay:
 
 class RecordingController(Controller):
     """Wraps a controller and records what each step was given and returned (x, x_d(k),
-    x_d(k+1), u_c) and what it was told (saturated)."""
+    x_d(k+1), u_c) and what it was told (``notify_applied``: whether clipped)."""
 
     def __init__(self, inner: Controller) -> None:
         self.inner = inner
@@ -66,10 +66,10 @@ class RecordingController(Controller):
         self.commanded.append(np.array(u, dtype=float))
         return u
 
-    def notify_saturation(self, saturated: bool) -> None:
-        """Recorded, then passed on."""
+    def notify_applied(self, u: np.ndarray, saturated: bool) -> None:
+        """Recorded (whether clipped), then passed on."""
         self.saturated.append(bool(saturated))
-        self.inner.notify_saturation(saturated)
+        self.inner.notify_applied(u, saturated)
 
     def diagnostics(self) -> dict[str, Any]:
         """The wrapped controller's."""

@@ -35,6 +35,7 @@ nfdi_check_eigen_config()
 # precompiled algorithms, called through their Eigen::Ref signatures).
 set(NFDI_CORE_SOURCES src/arm_terms.cpp src/c_api.cpp src/data_file.cpp src/dnf_law.cpp
                       src/firing.cpp src/json.cpp src/kernels.cpp src/message.cpp src/premises.cpp
+                      src/realign.cpp
                       src/sha256.cpp)
 
 # The one translation unit that instantiates Pinocchio's URDF parser and model reduction

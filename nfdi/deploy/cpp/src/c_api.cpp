@@ -147,6 +147,7 @@ int nfdi_dnf_status(const nfdi_dnf* c, nfdi_dnf_status_info* out) {
   out->sector_hit = law.sector_hit();
   out->learning_frozen = law.learning_frozen();
   out->saturated = law.saturated();
+  out->realigned = law.realigned();
   out->premise_clipped = law.premise_clipped();
   out->outside_box = law.outside_box();
   out->steps = law.steps();

@@ -16,17 +16,23 @@ namespace {
 const char* kFormat = "nfdi.deploy.dnf";
 
 // Every DNFGains field of the law this library implements (nfdi.control.gains.DNFGains at
-// LAW_VERSION 2). A field the file has and this list lacks is a choice added to the Python
+// LAW_VERSION 3). A field the file has and this list lacks is a choice added to the Python
 // law later: refused by name, never ignored.
 const std::set<std::string> kGainFields = {
     "lam", "r0", "r", "eta", "eta_scale", "sigma", "alpha_M", "weight_bound",
     "weight_bound_min", "weight_bound_max", "vsc_gain", "vsc_gain_min", "vsc_gain_max",
     "alpha0", "vsc_adaptation", "sector_denominator", "learning_law", "learning_regressor",
-    "anti_windup", "use_un", "a", "theta_source", "weight_init", "weight_init_scale", "seed",
-    "delta"};
-const std::set<std::string> kTopFields = {"format",  "format_version", "law_version",
-                                          "written_by", "robot", "delta", "gains", "resolved",
-                                          "model", "priors", "weights", "predictor"};
+    "anti_windup", "after_clip", "use_un", "a", "theta_source", "weight_init",
+    "weight_init_scale", "seed", "delta"};
+const std::set<std::string> kTopFields = {
+    "format", "format_version", "law_version", "written_by", "robot", "delta", "gains",
+    "resolved", "model", "priors", "weights", "velocity_estimate", "predictor"};
+// The DNF's extensions that format version 1 reserves a field for and this library does not
+// implement: the file must say null (docs/src/deploy.md).
+const char* const kExtensions[][2] = {
+    {"velocity_estimate", "a model-based velocity estimate (the DNF told its encoder "
+                          "differences velocity)"},
+    {"predictor", "a latency predictor (the DNF told its loop's latency)"}};
 
 struct Reader {
   std::string file;  // for messages
@@ -212,6 +218,7 @@ void read_gains(const Reader& rd, const Json& gains, const Json& resolved, DnfDa
   d.theta_measured = rd.choice(gains, "theta_source", {"measured", "dnf"}) == "measured";
   rd.choice(gains, "weight_init", {"w0", "random"});  // Ŵ(0) is in the file as an array
   d.anti_windup = rd.flag(rd.field(gains, "anti_windup", "gains"), "gains.anti_windup");
+  d.realign = rd.choice(gains, "after_clip", {"realign", "assigned"}) == "realign";
   d.use_un = rd.flag(rd.field(gains, "use_un", "gains"), "gains.use_un");
 }
 
@@ -317,9 +324,15 @@ DnfData read_data_directory(const std::string& directory) {
     if (!kTopFields.count(key))
       rd.fail(NFDI_E_UNSUPPORTED, "field \"" + key + "\" is not part of format version " +
                                       std::to_string(NFDI_DNF_FORMAT_VERSION));
-  if (!rd.field(doc, "predictor", "the document").is_null())
-    rd.fail(NFDI_E_UNSUPPORTED, "the file asks for a latency predictor, which this library "
-                                "does not implement");
+  for (const auto& ext : kExtensions) {
+    if (!doc.has(ext[0])) rd.bad(std::string("the document has no field \"") + ext[0] + "\"");
+    const Json& value = doc.at(ext[0], "the document");
+    if (!value.is_null())
+      rd.fail(NFDI_E_UNSUPPORTED,
+              std::string(ext[0]) + " = " + value.describe() + ": the file's DNF uses " +
+                  ext[1] + ", which this library (law version " +
+                  std::to_string(NFDI_DNF_LAW_VERSION) + ") does not implement");
+  }
   DnfData d;
   read_robot(rd, rd.field(doc, "robot", "the document"), directory, d);
   read_gains(rd, rd.field(doc, "gains", "the document"), rd.field(doc, "resolved", "the document"),

@@ -49,6 +49,7 @@ struct DnfData {
   LearningLaw learning_law = LearningLaw::Normalized;
   bool previous_regressor = true;  // learning_regressor
   bool anti_windup = true;
+  bool realign = true;          // after_clip: "realign" (true) or "assigned"
   bool use_un = true;
   bool theta_measured = true;  // theta_source
   // the sector model's antecedents

@@ -52,8 +52,9 @@ DnfLaw::DnfLaw(const DnfData& d)
       adaptive_(d.adaptive), derived_(d.derived),
       normalized_(d.learning_law == LearningLaw::Normalized),
       learning_(d.learning_law != LearningLaw::Off), previous_(d.previous_regressor),
-      anti_windup_(d.anti_windup), use_un_(d.use_un), theta_measured_(d.theta_measured),
-      box_lo_(d.box_lower), box_hi_(d.box_upper), effort_limit_(d.effort_limit) {
+      anti_windup_(d.anti_windup), realign_(d.realign), use_un_(d.use_un), theta_measured_(d.theta_measured),
+      box_lo_(d.box_lower), box_hi_(d.box_upper), effort_limit_(d.effort_limit),
+      realignment_(d.n) {
   arm_.reset(new ArmModel(d.urdf_xml, d.locked));
   check_robot(d, *arm_);
   premises_.reset(new Premises(d, *arm_));
@@ -78,7 +79,8 @@ DnfLaw::DnfLaw(const DnfData& d)
   Bp_.assign(nK_, 0.0);
   Bw_.assign(nK_, 0.0);
   U_.assign(nK_, 0.0);
-  for (auto* v : {&Se_, &S0_, &rSe_, &eta_rSe_, &u_n_, &u_cmd_}) v->assign(n_, 0.0);
+  for (auto* v : {&Se_, &S0_, &rSe_, &eta_rSe_, &u_n_, &u_cmd_, &missing_, &dv_})
+    v->assign(n_, 0.0);
   W_ = W_start_;
   p_ = p_start_;
   h_ = h_start_;
@@ -134,9 +136,10 @@ void DnfLaw::reset_state(const double* x0) {
   started_ = true;
   outside_ = 0;
   steps_ = 0;
-  last_hit_ = last_frozen_ = false;
+  last_hit_ = last_frozen_ = last_realigned_ = false;
   last_clipped_ = 0;
   last_scale_ = 0.0;
+  have_cmd_ = false;
   for (double& v : u_cmd_) v = 0.0;
 }
 
@@ -346,6 +349,8 @@ int DnfLaw::step(long k, const double* x, const double* xd, const double* xd1, d
     u_cmd_[a] = u[a];
     finite = finite && std::isfinite(u[a]);
   }
+  have_cmd_ = true;
+  last_realigned_ = false;
   if (!finite) {
     msg.text("nfdi_dnf_step(k=").integer(k)
         .text("): the torque is not finite (the loop has diverged); stop the arm");
@@ -354,10 +359,23 @@ int DnfLaw::step(long k, const double* x, const double* xd, const double* xd1, d
   return NFDI_OK;
 }
 
+// The applied torque u of the last period: saturated when it differs from the step's u_c in
+// any entry (as nfdi's loop decides it); after a clip with after_clip "realign" the DNF
+// state x̂(k+1) moves by M̂⁻¹ (u − u_c), M̂ = Σθ_i (M_i^0 + ΔM̂_i) = the first n columns of
+// step k's blends Bp + Bw (realign.hpp).
 void DnfLaw::notify_applied(const double* u) noexcept {
+  const int n = n_;
   bool clipped = false;
-  for (int a = 0; a < n_; ++a) clipped = clipped || u[a] != u_cmd_[a];
-  saturated_ = clipped;
+  for (int a = 0; a < n; ++a) {
+    missing_[a] = u[a] - u_cmd_[a];
+    clipped = clipped || u[a] != u_cmd_[a];
+  }
+  saturated_ = clipped && have_cmd_;
+  if (!(saturated_ && realign_) || last_realigned_) return;
+  if (!realignment_.velocity_change(Bp_.data(), Bw_.data(), n, missing_.data(), dv_.data()))
+    return;
+  for (int a = 0; a < n; ++a) x_hat_[n + a] += dv_[a];
+  last_realigned_ = true;
 }
 
 void DnfLaw::terms(double* u_Ic, double* u_Ia, double* u_p, double* u_n) const {

@@ -13,6 +13,10 @@
 //   Ŵ  ← Ŵ + η r S_e(k) Y(k−1)ᵀ [/ (1 + ‖Y(k−1)‖²)] + σ (W_0 − Ŵ),  Y = θ ⊗ φ        (25)
 //   x̂(k+1) = [q̂ + a δ q̂̇;  r_0 S_0 − Λ (q̂(k+1) − q_d(k+1)) + q̇_d(k+1)]               (15)
 //
+// and, after a step whose torque u_c the actuators clipped to u (notify_applied, with
+// after_clip "realign"; beyond the paper, theory.md §9.3), q̂̇(k+1) += M̂⁻¹ (u − u_c) with
+// M̂ = Σ θ_i (M_i^0 + ΔM̂_i) of step k (realign.hpp).
+//
 // with φ = [h̄; x; 1] (so Y = [θ ⊗ h̄; θ ⊗ x; θ] of eq. (22), and p_a = ‖φ‖₁ since Σθ = 1).
 //
 // Storage: per rule i the block X_i = [M_i | A_i | b_i] (n × K, K = 3n + 1, column-major),
@@ -27,6 +31,7 @@
 #include "data_file.hpp"
 #include "firing.hpp"
 #include "premises.hpp"
+#include "realign.hpp"
 
 namespace nfdi {
 
@@ -54,6 +59,7 @@ class DnfLaw {
   bool sector_hit() const { return last_hit_; }
   bool learning_frozen() const { return last_frozen_; }
   bool saturated() const { return saturated_; }
+  bool realigned() const { return last_realigned_; }
   int premise_clipped() const { return last_clipped_; }
   long outside_box() const { return outside_; }
   long steps() const { return steps_; }
@@ -75,13 +81,14 @@ class DnfLaw {
   double delta_;
   std::vector<double> lam_, r0_, r_, eta_, a_, ald_, a_delta_;  // ald = a λ δ − 1
   double alpha_M_, sigma_, alpha0_, p_start_, p_min_, p_max_, h_start_, h_min_, h_max_;
-  bool adaptive_, derived_, normalized_, learning_, previous_, anti_windup_, use_un_,
+  bool adaptive_, derived_, normalized_, learning_, previous_, anti_windup_, realign_, use_un_,
       theta_measured_;
   std::vector<double> box_lo_, box_hi_, effort_limit_;
 
   std::unique_ptr<ArmModel> arm_;
   std::unique_ptr<Premises> premises_;
   std::unique_ptr<FiringStrengths> firing_;
+  Realignment realignment_;
 
   // rule blocks (n K × m): priors [M0|A0|b0], Ŵ [ΔM̂|ΔÂ|Δb̂], W_0 (empty when 0), Ŵ(0)
   std::vector<double> P_, W_, W0_, W_start_;
@@ -95,7 +102,9 @@ class DnfLaw {
   bool saturated_ = false;          // the last notify said: clipped
   bool started_ = false;
   long outside_ = 0, steps_ = 0;
-  std::vector<double> u_cmd_;       // u(k), the torque the last step asked for
+  std::vector<double> u_cmd_;       // u_c(k), the torque the last step asked for
+  bool have_cmd_ = false;           // a step ran since the reset (u_cmd_ is its torque)
+  std::vector<double> missing_, dv_;  // u − u_c and M̂⁻¹ (u − u_c) (notify_applied)
 
   // one step's values (scratch; the last step's, for the read-outs)
   std::vector<double> z_, theta_, phi_, phi_hat_, psi_, Bp_, Bw_, U_;
@@ -103,7 +112,7 @@ class DnfLaw {
   double Y2_ = 0.0;                      // ‖Y(k)‖² (normalized law)
   std::vector<double> last_phi_hat_, last_psi_;  // φ̂, ψ of the last step that ran
   double last_scale_ = 0.0;
-  bool last_hit_ = false, last_frozen_ = false;
+  bool last_hit_ = false, last_frozen_ = false, last_realigned_ = false;
   int last_clipped_ = 0;
 };
 

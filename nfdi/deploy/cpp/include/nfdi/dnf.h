@@ -70,7 +70,7 @@ typedef enum nfdi_status {
 
 /* The version of the law this library implements (nfdi.control.dnf.LAW_VERSION) and of the
  * data file format it reads. nfdi_dnf_create refuses a data file of another law version. */
-#define NFDI_DNF_LAW_VERSION 2
+#define NFDI_DNF_LAW_VERSION 3
 #define NFDI_DNF_FORMAT_VERSION 1
 
 typedef struct nfdi_dnf nfdi_dnf;
@@ -105,9 +105,11 @@ NFDI_API int nfdi_dnf_step(nfdi_dnf *c, long k, const double *x, size_t x_len,
                            size_t xd_k1_len, double *tau_out, size_t tau_len);
 
 /* The torque u (n) the actuators applied over the last period (after their clip). A u that
- * differs from the step's torque in any entry counts as saturated: with anti-windup the next
- * learning update is skipped. Call it after every step (a loop that never clips may skip
- * it; the last call's flag holds until the next). */
+ * differs from the step's torque u_c in any entry counts as saturated: with anti-windup the
+ * next learning update is skipped, and with after_clip "realign" (nfdi's default; the paper's
+ * gains say "assigned") the DNF state for the next step moves by its own model's response to
+ * the torque it did not get, q̂̇(k+1) += M̂⁻¹ (u − u_c) (once per step). Call it after every
+ * step (a loop that never clips may skip it; the last call's flag holds until the next). */
 NFDI_API int nfdi_dnf_notify_applied(nfdi_dnf *c, const double *u, size_t u_len);
 
 /* The same flag given directly (nonzero: clipped), for a caller that knows only whether. */
@@ -121,6 +123,7 @@ typedef struct nfdi_dnf_status_info {
   int sector_hit;         /* last step: some |s_e,l| > A_l */
   int learning_frozen;    /* last step: learning skipped (anti-windup after a clip) */
   int saturated;          /* the last notify_applied/notify_saturation said: clipped */
+  int realigned;          /* the last notify_applied moved x̂ (after_clip "realign") */
   int premise_clipped;    /* last step: premises outside [z_min, z_max] */
   long outside_box;       /* steps of this run whose x lay outside the model's state box */
   long steps;             /* steps of this run */

@@ -15,10 +15,13 @@
 // Prints "name: value" lines and "result: ok" (exit 0) or "result: FAILED" (exit 1).
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <string>
 #include <thread>
 #include <vector>
+
+#include <string.h>  // strdup
 
 #include "alloc_counter.hpp"
 #include "nfdi/dnf.h"
@@ -142,19 +145,50 @@ void bad_inputs(nfdi_dnf* c, const Replay& r, long k, Snapshot& before, Snapshot
   }
 }
 
+// The counter itself: it must see a malloc and an operator new of this program, a malloc
+// made inside a shared library (glibc's strdup), and nfdi_dnf_create's allocations (the
+// library's code and libpinocchio's). The pointers go through a volatile global so that the
+// compiler cannot elide an allocation-free pair (GCC removes a malloc whose result is unused).
+void* volatile g_sink = nullptr;
+
+__attribute__((noinline)) void counter_check(const char* dir) {
+  nfdi_test::reset_counts();
+  nfdi_test::set_counting(true);
+  g_sink = std::malloc(24);
+  nfdi_test::set_counting(false);
+  std::free(g_sink);
+  const long direct = nfdi_test::count(nfdi_test::kMalloc);
+  nfdi_test::reset_counts();
+  nfdi_test::set_counting(true);
+  g_sink = new double[3];
+  nfdi_test::set_counting(false);
+  delete[] static_cast<double*>(g_sink);
+  const long news = nfdi_test::count(nfdi_test::kNewArray);
+  nfdi_test::reset_counts();
+  nfdi_test::set_counting(true);
+  g_sink = strdup("a string copied by glibc");
+  nfdi_test::set_counting(false);
+  std::free(g_sink);
+  const long in_libc = nfdi_test::count(nfdi_test::kMalloc);
+  nfdi_test::reset_counts();
+  nfdi_test::set_counting(true);
+  nfdi_dnf* c = create(dir);
+  nfdi_test::set_counting(false);
+  const long in_create = nfdi_test::total_allocations();
+  nfdi_dnf_destroy(c);
+  std::printf("counter probes: malloc %ld, new[] %ld, strdup's malloc %ld, "
+              "nfdi_dnf_create %ld allocations\n", direct, news, in_libc, in_create);
+  check(direct == 1 && news == 1 && in_libc == 1 && in_create > 0,
+        "the counter sees a malloc, a new[], a shared library's malloc and create's");
+}
+
 void allocation_check(const char* dir, const Replay& r) {
   nfdi_dnf* c = create(dir);
   const size_t n = r.n;
   std::vector<double> u(r.steps * n), x(2 * n), xd(2 * n), xd1(2 * n), tau(n + 1);
   Snapshot before(c), after(c);
   static BadResults bad;
-  // the counter itself: a malloc in the counted region is seen
-  nfdi_test::reset_counts();
-  nfdi_test::set_counting(true);
-  void* probe = std::malloc(24);
-  nfdi_test::set_counting(false);
-  std::free(probe);
-  check(nfdi_test::count(nfdi_test::kMalloc) == 1, "the counter sees a malloc");
+  counter_check(dir);
 #ifdef NFDI_EIGEN_GUARD
   Eigen::internal::set_is_malloc_allowed(false);
   { Eigen::VectorXd canary(16); canary.setZero(); }

@@ -133,8 +133,13 @@ class CppDNFController(Controller):
         """nfdi_dnf_notify_applied: the torque applied over the last period. The library
         decides ``saturated`` itself (u differs from the step's torque), as nfdi's loop does;
         after a clip it realigns the DNF state (``DNFGains.after_clip``)."""
-        self._applied[:] = np.asarray(u, dtype=float)
-        code = self._lib.nfdi_dnf_notify_applied(self._handle, _ptr(self._applied), self.n)
+        u = np.asarray(u, dtype=float)
+        if type(u) is np.ndarray and u.shape == (self.n,):
+            self._applied[:] = u
+            applied = self._applied
+        else:  # any length: the library names the wrong one (no broadcast)
+            applied = np.ascontiguousarray(np.ravel(u))
+        code = self._lib.nfdi_dnf_notify_applied(self._handle, _ptr(applied), applied.size)
         if code != 0:
             self._fail(code)
 

@@ -2,7 +2,7 @@
 
 :func:`write_data_directory` writes, for a :class:`~nfdi.control.dnf.DNFController`, the two
 files the C library (``nfdi/deploy/cpp``, ``nfdi_dnf_create``) reads — the format is
-docs/src/deploy-format.md:
+docs/src/deploy.md:
 
 - ``dnf.json``: the format and its version, the DNF's ``LAW_VERSION``, the robot (name, joints,
   fingerprint, locked joints and their positions, the effort limits the law was told), every

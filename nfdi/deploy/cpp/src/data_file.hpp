@@ -1,4 +1,4 @@
-// The data directory nfdi writes for one arm's DNF controller (docs/src/deploy-format.md):
+// The data directory nfdi writes for one arm's DNF controller (docs/src/deploy.md):
 // dnf.json (format, law version, robot, gains, the sector model's antecedents, the priors,
 // the weights) and the URDF text it names. read_data_directory checks every field and
 // returns the values the law needs; it throws DataError naming the file and the field.

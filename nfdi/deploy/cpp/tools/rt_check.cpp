@@ -1,10 +1,11 @@
-// The real-time checks of nfdi's C library (tests/deploy/test_cpp_realtime.py runs them):
+// The real-time checks of nfdi's C library (tests/deploy/test_deploy_realtime.py runs them):
 //
 //   nfdi_dnf_rt_check DATA_DIR REPLAY_FILE
 //
 // 1. allocations: every heap allocation of this thread is counted (alloc_counter.cpp) while
 //    the controller is reset, stepped over the recorded run with notify_applied after each
-//    step, reset again, and given bad inputs (NaN, inf, 1e308, wrong lengths, NULL); the
+//    step (the DNF state realigned after a clip: the count is printed), reset again, and
+//    given bad inputs (NaN, inf, 1e308, wrong lengths, NULL); the
 //    guarded build (NFDI_EIGEN_GUARD) also runs that region under Eigen's
 //    set_is_malloc_allowed(false) with Eigen's asserts counted;
 // 2. bad inputs: each returns its error code and leaves x̂, Ŵ, p, h and the flags unchanged;
@@ -80,15 +81,20 @@ struct Snapshot {
   nfdi_dnf_status_info status{};
 };
 
-// steps the whole run; torques into u (steps × n); returns the number of failed calls
-long run(nfdi_dnf* c, const Replay& r, double* u) {
+// steps the whole run; torques into u (steps × n); returns the number of failed calls and
+// counts in *realigned the steps after which notify_applied moved the DNF state (the
+// recorded torque is the Python step's, clipped: it differs from this library's at
+// round-off, so nearly every step counts as clipped and realigns)
+long run(nfdi_dnf* c, const Replay& r, double* u, long* realigned = nullptr) {
   long failed = 0;
   const size_t two = 2 * r.n, n = r.n;
+  nfdi_dnf_status_info status;
   failed += nfdi_dnf_reset(c, r.x(0), two, r.xd(0), two) != NFDI_OK;
   for (long k = 0; k < r.steps; ++k) {
     failed += nfdi_dnf_step(c, k, r.x(k), two, r.xd(k), two, r.xd1(k), two, u + k * n, n) !=
               NFDI_OK;
     failed += nfdi_dnf_notify_applied(c, r.applied(k), n) != NFDI_OK;
+    if (realigned && nfdi_dnf_status(c, &status) == NFDI_OK) *realigned += status.realigned;
   }
   return failed;
 }
@@ -201,16 +207,17 @@ void allocation_check(const char* dir, const Replay& r) {
 #ifdef NFDI_EIGEN_GUARD
   Eigen::internal::set_is_malloc_allowed(false);
 #endif
-  long failed = run(c, r, u.data());
+  long realigned = 0;
+  long failed = run(c, r, u.data(), &realigned);
   bad_inputs(c, r, r.steps / 2, before, after, x, xd, xd1, tau, bad);
-  failed += run(c, r, u.data());  // reset and run again
+  failed += run(c, r, u.data(), &realigned);  // reset and run again
 #ifdef NFDI_EIGEN_GUARD
   Eigen::internal::set_is_malloc_allowed(true);
 #endif
   nfdi_test::set_counting(false);
   long total = nfdi_test::total_allocations();
   std::printf("steps counted: %ld (2 resets, 2 runs of %ld steps with notify_applied, 9 "
-              "refused calls)\n", 2 * r.steps, r.steps);
+              "refused calls); realigned after %ld of them\n", 2 * r.steps, r.steps, realigned);
   for (int kind = 0; kind < nfdi_test::kKinds; ++kind)
     std::printf("count %s: %ld\n", nfdi_test::kAllocKindNames[kind], nfdi_test::count(kind));
   std::printf("allocations: %ld\n", total);

@@ -1,7 +1,7 @@
 /*
  * nfdi's DNF controller as a C library: the neuro-fuzzy dynamic-inversion adaptive law of
  * docs/src/theory.md §3–§6, read from the data directory `nfdi` wrote for one arm
- * (docs/src/deploy-format.md), stepped once per control period.
+ * (docs/src/deploy.md), stepped once per control period.
  *
  *   nfdi_dnf *c;
  *   char why[512];

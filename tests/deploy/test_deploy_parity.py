@@ -1,0 +1,69 @@
+"""The C++ step is the Python DNF law: replay and closed-loop parity (nfdi.deploy.parity).
+
+The suite runs the paper arm's five seeds and one seed per suite arm and scenario;
+``python -m benchmarks.cpp_parity`` runs the whole matrix (two_link experiment 1, 20 s;
+ur5 and panda nominal and initial-error, 10 s; seeds 0–4).
+"""
+
+from __future__ import annotations
+
+import pytest
+from conftest import paper_run, suite_run
+
+from nfdi.deploy import CppDNFController
+from nfdi.deploy.parity import closed_loop_parity, loop_effort_limit, record_run, replay_parity
+
+pytestmark = [pytest.mark.roundoff,  # two implementations of one law, compared near round-off
+              pytest.mark.filterwarnings("ignore::nfdi.errors.StateBoxWarning")]  # raw starts
+
+
+def _twin(cpp_build, arm, scenario, controller, tmp_path):
+    return CppDNFController.from_controller(controller, tmp_path / "dnf",
+                                            library=cpp_build.library,
+                                            effort_limit=loop_effort_limit(arm.robot, scenario))
+
+
+def _replay(cpp_build, make, tmp_path):
+    arm, scenario, controller, plant = make()
+    run = record_run(controller, plant, scenario)
+    _, _, python, _ = make()
+    parity = replay_parity(python, _twin(cpp_build, arm, scenario, python, tmp_path), run)
+    print(parity.summary(), parity.near_switch)
+    assert parity.replay_exact  # the replayed Python DNF gave the recorded torques
+    assert parity.ok, parity.summary()
+    return parity
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_replay_parity_on_the_paper_experiment(cpp_build, tmp_path, seed):
+    """Experiment 1, 20 s: per step |Δu| ≤ 1e-10 max|u|, |ΔŴ| ≤ 1e-10 max|Ŵ|,
+    |Δx̂| ≤ 1e-12 (1 + |x̂|), the sector-hit flags identical."""
+    parity = _replay(cpp_build, lambda: paper_run(seed), tmp_path)
+    assert parity.steps == 1000
+    assert parity.counts["sector_hit"] > 0  # the VSC switched
+
+
+@pytest.mark.parametrize("arm", ["ur5", "panda"])
+@pytest.mark.parametrize("scenario", ["nominal", "initial-error"])
+def test_replay_parity_on_the_suite_arms(cpp_build, tmp_path, arm, scenario):
+    """The suite's runs, 10 s, seed 0; the raw start's clipped steps exercise notify_applied
+    (anti-windup and the realignment of the DNF state)."""
+    parity = _replay(cpp_build, lambda: suite_run(arm, scenario, 0, 10.0), tmp_path)
+    if scenario == "initial-error":
+        assert parity.counts["saturated"] > 0
+        assert parity.counts["realigned"] > 0
+
+
+@pytest.mark.parametrize(("arm", "scenario"), [("two_link", "paper"), ("ur5", "initial-error"),
+                                               ("panda", "initial-error")])
+def test_closed_loop_parity(cpp_build, tmp_path, arm, scenario):
+    """The C++ step in nfdi's loop: max|Δq| ≤ max(1e-9 rad, 10 × the Python loop's own drift
+    from x(0) + 1e-13 on joint 1)."""
+    def make():
+        return paper_run(0) if arm == "two_link" else suite_run(arm, scenario, 0, 10.0)
+
+    arm_setup, sc, python, plant = make()
+    cpp = _twin(cpp_build, arm_setup, sc, python, tmp_path)
+    parity = closed_loop_parity(python, cpp, plant, sc)
+    print(f"{arm} {scenario}: |Δq| {parity.dq:.2e}, drift {parity.drift:.2e}")
+    assert parity.ok, parity

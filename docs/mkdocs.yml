@@ -19,6 +19,7 @@ nav:
   - Quick start: quickstart.md
   - Your own arm: own-arm.md
   - Your own controller: controller.md
+  - The C++ step: deploy.md
   - Theory: theory.md
   - Command line: cli.md
   - Reproducing the paper: paper.md
@@ -35,6 +36,7 @@ nav:
       - nfdi.sim: api/sim.md
       - nfdi.study: api/study.md
       - nfdi.bench: api/bench.md
+      - nfdi.deploy: api/deploy.md
       - nfdi.viz: api/viz.md
 not_in_nav: |
   assets/katex/README.md

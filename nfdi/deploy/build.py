@@ -6,7 +6,9 @@ and urdfdom headers the wheel lacks) in a cache folder outside the source tree,
 ``~/.cache/nfdi/cpp-<digest>`` (``$NFDI_CPP_CACHE`` or ``$XDG_CACHE_HOME/nfdi`` instead), keyed
 by a SHA-256 of the sources, the compiler, CMake and the Pinocchio install: a second call with
 the same sources returns the finished build at once, and concurrent callers (two test
-sessions) wait for one build under a file lock. Release flags (-O3 -DNDEBUG) plus
+sessions) wait for one build under a file lock. The compiling happens in one CMake tree per
+source folder (``cpp-tree-<key>``), so that after an edit of the sources only what changed
+recompiles. Release flags (-O3 -DNDEBUG) plus
 -ffp-contract=off, no -march (the configure step refuses an Eigen configuration that differs
 from libpinocchio's).
 """
@@ -101,6 +103,23 @@ def pinocchio_prefix() -> Path:
         "NFDI_PINOCCHIO_PREFIX to a Pinocchio 4 install prefix")
 
 
+#: Headers the ``pin`` wheel's prefix lacks unless the ``deploy`` extra installed them.
+_HEADERS = {"include/eigen3/Eigen/Core": "cmeel-eigen",
+            "include/urdfdom_headers/urdf_model/model.h": "cmeel-urdfdom-headers"}
+
+
+def _check_headers(prefix: Path) -> None:
+    """BuildUnavailable naming the packages whose headers the prefix lacks (a prefix other
+    than a wheel's cmeel.prefix, e.g. a ROS install, is left to CMake)."""
+    if prefix.name != "cmeel.prefix":
+        return
+    missing = [pkg for rel, pkg in _HEADERS.items() if not (prefix / rel).is_file()]
+    if missing:
+        raise BuildUnavailable(
+            f"the pin wheel's prefix {prefix} lacks the headers of {', '.join(missing)} "
+            "(build-only packages): pip install 'nfdi[deploy]'")
+
+
 def _tool_versions() -> tuple[str, str]:
     """(cmake --version, the C++ compiler's --version), first lines; BuildUnavailable if
     either is missing."""
@@ -120,7 +139,7 @@ def _tool_versions() -> tuple[str, str]:
     return first_line([cmake, "--version"]), first_line([compiler, "--version"])
 
 
-def _digest(source: Path, prefix: Path, tools: tuple[str, str]) -> str:
+def _digest(source: Path, prefix: Path, tools: tuple[str, ...]) -> str:
     """SHA-256 of the sources (paths and bytes), the tools' versions and the Pinocchio
     install (its prefix and its CMake package's version file)."""
     h = hashlib.sha256()
@@ -168,9 +187,50 @@ def _run(cmd: list[str], log: Path) -> None:
                          f"{log}:\n{tail}")
 
 
+def _flags(tree: Path) -> str:
+    """The build type's compile flags, as the CMake cache of ``tree`` has them."""
+    cache = (tree / "CMakeCache.txt").read_text()
+    flags = " ".join(line.split("=", 1)[1] for line in cache.splitlines()
+                     if line.startswith(("CMAKE_CXX_FLAGS:", "CMAKE_CXX_FLAGS_RELEASE:")))
+    return f"{flags.strip()} -ffp-contract=off"
+
+
+def _compile(tree: Path, source: Path, prefix: Path, tools: bool, jobs: int) -> None:
+    """Configure ``tree`` (once) and build it: CMake and make recompile only what changed
+    since the tree's last build (a first build compiles everything)."""
+    if not (tree / "CMakeCache.txt").is_file():
+        if tree.exists():
+            shutil.rmtree(tree)
+        tree.mkdir(parents=True)
+        _run(["cmake", "-S", str(source), "-B", str(tree), f"-DCMAKE_PREFIX_PATH={prefix}",
+              "-DCMAKE_BUILD_TYPE=Release", f"-DNFDI_DNF_TOOLS={'ON' if tools else 'OFF'}"],
+             tree / "nfdi-build.log")
+    _run(["cmake", "--build", str(tree), "-j", str(int(jobs))], tree / "nfdi-build.log")
+
+
+def _publish(tree: Path, build: Path, record: dict) -> None:
+    """Copy the library and the programs of ``tree`` into ``build`` (a new folder, renamed
+    into place whole) with the build's record."""
+    staging = build.with_name(f"{build.name}.tmp-{os.getpid()}")
+    if staging.exists():
+        shutil.rmtree(staging)
+    staging.mkdir(parents=True)
+    for rel in (record["library"], *record["programs"].values()):
+        shutil.copy2(tree / rel, staging / rel)
+    (staging / _RECORD).write_text(json.dumps(record, indent=1))
+    if build.exists():
+        shutil.rmtree(build)
+    os.replace(staging, build)
+
+
 def build_library(*, cache_dir: str | Path | None = None, jobs: int = 2,
                   tools: bool = True) -> CppBuild:
     """Build (or find built) the C++ DNF library and its test programs.
+
+    A finished build is kept in ``cpp-<digest>`` (the digest of the sources, the tools, the
+    Pinocchio install and ``tools``): a call with the same digest returns it without
+    compiling. Compilation happens in one CMake tree per source folder (``cpp-tree-<key>``),
+    so that after an edit only the changed files recompile.
 
     Args:
         cache_dir: where the builds live (default :func:`cache_root`).
@@ -178,37 +238,34 @@ def build_library(*, cache_dir: str | Path | None = None, jobs: int = 2,
         tools: build the test and benchmark programs too.
 
     Raises:
-        BuildUnavailable: no cmake, no C++ compiler, or no Pinocchio CMake package.
+        BuildUnavailable: no cmake, no C++ compiler, no Pinocchio CMake package, or the pin
+            wheel without the deploy extra's Eigen and urdfdom headers.
         BuildError: CMake's configure or build failed (e.g. an Eigen configuration that differs
             from libpinocchio's; the message has the log's tail).
     """
     source = cpp_source_dir()
     prefix = pinocchio_prefix()
+    _check_headers(prefix)
     versions = _tool_versions()
-    digest = _digest(source, prefix, versions)
+    digest = _digest(source, prefix, (*versions, f"tools={tools}"))
+    tree_key = hashlib.sha256("\0".join(
+        (str(source), str(prefix.resolve()), *versions, f"tools={tools}")).encode()).hexdigest()
     root = Path(cache_dir) if cache_dir is not None else cache_root()
     build = root / f"cpp-{digest[:16]}"
+    tree = root / f"cpp-tree-{tree_key[:16]}"
     with _locked(root / f"cpp-{digest[:16]}.lock"):
         done = _finished(build)
         if done is not None:
             return done
-        if build.exists():
-            shutil.rmtree(build)
-        build.mkdir(parents=True)
-        log = build / "nfdi-build.log"
-        start = time.perf_counter()
-        _run(["cmake", "-S", str(source), "-B", str(build), f"-DCMAKE_PREFIX_PATH={prefix}",
-              "-DCMAKE_BUILD_TYPE=Release", f"-DNFDI_DNF_TOOLS={'ON' if tools else 'OFF'}"], log)
-        _run(["cmake", "--build", str(build), "-j", str(int(jobs))], log)
-        seconds = time.perf_counter() - start
-        cache = (build / "CMakeCache.txt").read_text()
-        flags = " ".join(line.split("=", 1)[1] for line in cache.splitlines()
-                         if line.startswith(("CMAKE_CXX_FLAGS:", "CMAKE_CXX_FLAGS_RELEASE:")))
-        programs = {name: name for name in (_PROGRAMS if tools else ())}
-        (build / _RECORD).write_text(json.dumps({
-            "digest": digest, "seconds": seconds, "library": "libnfdi_dnf.so",
-            "programs": programs, "flags": f"{flags.strip()} -ffp-contract=off",
-            "tools": list(versions), "pinocchio_prefix": str(prefix)}, indent=1))
+        with _locked(root / f"cpp-tree-{tree_key[:16]}.lock"):
+            start = time.perf_counter()
+            _compile(tree, source, prefix, tools, jobs)
+            seconds = time.perf_counter() - start
+            _publish(tree, build, {
+                "digest": digest, "seconds": seconds, "library": "libnfdi_dnf.so",
+                "programs": {name: name for name in (_PROGRAMS if tools else ())},
+                "flags": _flags(tree), "tools": list(versions),
+                "pinocchio_prefix": str(prefix), "tree": str(tree)})
         done = _finished(build)
         if done is None:
             raise BuildError(f"the build in {build} finished without its artifacts")

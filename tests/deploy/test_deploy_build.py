@@ -40,3 +40,15 @@ def test_configure_refuses_an_eigen_configuration_unlike_libpinocchios(cpp_build
     assert proc.returncode != 0
     assert "Eigen configuration differs from libpinocchio's" in proc.stderr
     assert "EIGEN_VECTORIZE_AVX: this build 1, libpinocchio 0" in proc.stderr
+
+
+def test_a_wheel_prefix_without_the_deploy_headers_is_named(tmp_path):
+    """The pin wheel alone lacks Eigen's and urdfdom's headers: BuildUnavailable names the
+    packages (the tests that need the build skip) instead of a CMake error."""
+    from nfdi.deploy.build import _check_headers
+
+    prefix = tmp_path / "cmeel.prefix"
+    (prefix / "include" / "eigen3" / "Eigen").mkdir(parents=True)
+    (prefix / "include" / "eigen3" / "Eigen" / "Core").write_text("")
+    with pytest.raises(BuildUnavailable, match=r"cmeel-urdfdom-headers .*nfdi\[deploy\]"):
+        _check_headers(prefix)

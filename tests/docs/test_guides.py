@@ -29,7 +29,7 @@ DOCS = ROOT / "docs" / "src"
 #: The guides, with the test's timeout in s: ≥ 10× a run at a load of 4–6 on 2 cores
 #: (measured: own-arm 142 s, quickstart 60 s, paper 24 s, index 19 s, controller 4 s).
 GUIDES = {"index.md": 600, "quickstart.md": 900, "own-arm.md": 1800, "controller.md": 600,
-          "paper.md": 600}
+          "paper.md": 600, "deploy.md": 300}
 
 
 def _run(page: Path, cwd: Path, timeout: float) -> list[dict]:

@@ -13,7 +13,7 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 SCRIPTS = ("extract", "control_step", "step_check", "simulate", "batch", "ablation", "tracking",
-           "sweep")
+           "sweep", "cpp_step", "cpp_parity")
 
 
 def main() -> int:

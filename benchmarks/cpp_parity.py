@@ -10,7 +10,12 @@ initial-error runs, 10 s; seeds 0–4. Per run (nfdi.deploy.parity):
     |ΔŴ| / max|Ŵ|, |Δx̂| / (1 + |x̂|), the flag counts (sector hit, saturated, learning frozen,
     realigned) and the flags that differ (away from / near a switch);
 (b) closed loop — the C library in nfdi's loop: max|Δq| against the bound
-    max(1e-9 rad, 10 × the Python loop's drift from x(0) + 1e-13 on joint 1), both printed.
+    max(1e-9 rad, 10 × the Python loop's drift from x(0) + 1e-13 on joint 1), both printed;
+(c) the Python law's own round-off floor on the same replay: its fast step (DNFController)
+    against its plain form (nfdi.control.dnf_reference.ReferenceDNF), the same worst
+    |Δu| / max|u| and |Δx̂| / (1 + |x̂|) — what two correct implementations of the law differ
+    by on that run (the realignment after a clip, M̂⁻¹ (u − u_c), passes a torque's round-off
+    into x̂, and the clipped raw-start steps compound it).
 
 Writes benchmarks/results/cpp_parity.json (tests/deploy/test_deploy_parity.py runs a subset).
 """
@@ -24,41 +29,72 @@ import time
 import warnings
 from pathlib import Path
 
-from deploy_runs import make_run  # benchmarks/deploy_runs.py (the script's folder is on sys.path)
+import numpy as np
 
-from nfdi.deploy import CppDNFController, build_library
+from nfdi.control.dnf_reference import ReferenceDNF
+from nfdi.deploy import BuildUnavailable, CppDNFController, build_library
 from nfdi.deploy.parity import (
     TOLERANCES,
     closed_loop_parity,
     loop_effort_limit,
+    parity_run,
     record_run,
     replay_parity,
 )
+from nfdi.sim.closed_loop import blas_thread_limit
 
 RESULTS = Path(__file__).resolve().parent / "results" / "cpp_parity.json"
 MATRIX = (("two_link", "paper", 20.0), ("ur5", "nominal", 10.0), ("ur5", "initial-error", 10.0),
           ("panda", "nominal", 10.0), ("panda", "initial-error", 10.0))
 
 
+def python_floor(python, run) -> tuple[float, float]:
+    """(|Δu| / max|u|, |Δx̂| / (1 + |x̂|)) of the fast Python step against the plain law on
+    the replay (both told the recorded applied torque)."""
+    n, rp = python.n, run.replay
+    blocks = python.prior_blocks
+    priors = python.model.rules.with_consequents(blocks[:, :, :n], blocks[:, :, n:3 * n],
+                                                 blocks[:, :, 3 * n])
+    python.reset(rp.x[0], rp.xd[0])
+    plain = ReferenceDNF(python.model, priors, python.gains, W_start=python.weights,
+                         W0=python.prior_weight)
+    plain.reset(rp.x[0])
+    du = u_max = dx = 0.0
+    with blas_thread_limit(1):
+        for k in range(rp.steps):
+            u = python.step(k, rp.x[k], rp.xd[k], rp.xd1[k])
+            u_plain = plain.step(rp.x[k], rp.xd[k], rp.xd1[k])
+            du, u_max = max(du, float(np.abs(u - u_plain).max())), max(u_max,
+                                                                      float(np.abs(u).max()))
+            python.notify_applied(rp.applied[k], bool(run.saturated[k]))
+            plain.notify_applied(rp.applied[k], bool(run.saturated[k]))
+            x_hat = plain.x_hat
+            dx = max(dx, float(np.max(np.abs(python.dnf_state - x_hat) / (1 + np.abs(x_hat)))))
+    return du / u_max, dx
+
+
 def one(library: Path, arm: str, scenario: str, seed: int, duration: float) -> dict:
     """Replay and closed-loop parity of one run."""
-    arm_setup, sc, ctrl, plant = make_run(arm, scenario, seed, duration)
+    arm_setup, sc, ctrl, plant = parity_run(arm, scenario, seed, duration)
     run = record_run(ctrl, plant, sc)
     effort = loop_effort_limit(arm_setup.robot, sc)
     with tempfile.TemporaryDirectory(prefix="nfdi-parity-") as tmp:
-        _, _, python, _ = make_run(arm, scenario, seed, duration)
+        _, _, python, _ = parity_run(arm, scenario, seed, duration)
         cpp = CppDNFController.from_controller(python, Path(tmp) / "a", library=library,
                                                effort_limit=effort)
         rp = replay_parity(python, cpp, run)
-        _, _, python, _ = make_run(arm, scenario, seed, duration)
+        _, _, python, _ = parity_run(arm, scenario, seed, duration)
         cpp = CppDNFController.from_controller(python, Path(tmp) / "b", library=library,
                                                effort_limit=effort)
         cl = closed_loop_parity(python, cpp, plant, sc)
+    _, _, python, _ = parity_run(arm, scenario, seed, duration)
+    floor_du, floor_dx = python_floor(python, run)
     return {"arm": arm, "scenario": scenario, "seed": seed, "duration": duration,
             "steps": rp.steps, "du": rp.du, "dW": rp.dW, "dx_hat": rp.dx_hat,
             "counts": rp.counts, "mismatches": rp.mismatches, "near_switch": rp.near_switch,
             "replay_exact": rp.replay_exact, "replay_ok": rp.ok, "dq": cl.dq,
-            "drift": cl.drift, "bound": cl.bound, "closed_loop_ok": cl.ok}
+            "drift": cl.drift, "bound": cl.bound, "closed_loop_ok": cl.ok,
+            "python_floor_du": floor_du, "python_floor_dx_hat": floor_dx}
 
 
 def main() -> int:
@@ -68,10 +104,15 @@ def main() -> int:
     parser.add_argument("--out", type=Path, default=RESULTS)
     args = parser.parse_args()
     seeds = [0] if args.quick else args.seeds
-    build = build_library(jobs=2)
+    try:
+        build = build_library(jobs=2)
+    except BuildUnavailable as exc:
+        print(f"skipped: the C++ library cannot be built here: {exc}")
+        return 0
     rows, start = [], time.perf_counter()
     print(f"{'arm':<9}{'scenario':<15}{'seed':>4}{'|Δu|':>10}{'|ΔŴ|':>10}{'|Δx̂|':>10}"
-          f"{'hit':>5}{'sat':>5}{'real':>5}{'flags≠':>7}{'|Δq|':>10}{'drift':>10}  ok")
+          f"{'hit':>5}{'sat':>5}{'real':>5}{'flags≠':>7}{'|Δq|':>10}{'drift':>10}"
+          f"{'py |Δu|':>10}{'py |Δx̂|':>10}  ok")
     warnings.simplefilter("ignore")  # the out-of-box notices of the raw starts
     for arm, scenario, duration in MATRIX:
         for seed in seeds:
@@ -84,13 +125,19 @@ def main() -> int:
             print(f"{arm:<9}{scenario:<15}{seed:>4}{r['du']:>10.1e}{r['dW']:>10.1e}"
                   f"{r['dx_hat']:>10.1e}{c['sector_hit']:>5}{c['saturated']:>5}"
                   f"{c['realigned']:>5}{f'{bad}/{near}':>7}{r['dq']:>10.1e}{r['drift']:>10.1e}"
-                  f"  {ok}", flush=True)
+                  f"{r['python_floor_du']:>10.1e}{r['python_floor_dx_hat']:>10.1e}  {ok}",
+                  flush=True)
     doc = {"tolerances": TOLERANCES, "rows": rows, "library_flags": build.flags,
            "seconds": time.perf_counter() - start}
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(doc, indent=1) + "\n")
     failed = [r for r in rows if not (r["replay_ok"] and r["closed_loop_ok"])]
     print(f"{len(rows) - len(failed)} of {len(rows)} runs within the bounds; wrote {args.out}")
+    for r in failed:
+        print(f"  outside: {r['arm']} {r['scenario']} seed {r['seed']}: |Δu| {r['du']:.2e}, "
+              f"|ΔŴ| {r['dW']:.2e}, |Δx̂| {r['dx_hat']:.2e}, |Δq| {r['dq']:.2e} (bound "
+              f"{r['bound']:.1e}); the Python law's own floor there: |Δu| "
+              f"{r['python_floor_du']:.2e}, |Δx̂| {r['python_floor_dx_hat']:.2e}")
     return 1 if failed else 0
 
 

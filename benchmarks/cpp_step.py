@@ -34,10 +34,9 @@ from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
-from deploy_runs import make_run  # benchmarks/deploy_runs.py (the script's folder is on sys.path)
 
-from nfdi.deploy import build_library, write_data_directory
-from nfdi.deploy.parity import loop_effort_limit, record_run
+from nfdi.deploy import BuildUnavailable, build_library, write_data_directory
+from nfdi.deploy.parity import loop_effort_limit, parity_run, record_run
 from nfdi.deploy.replay import write_replay
 from nfdi.sim.closed_loop import blas_thread_limit
 
@@ -54,7 +53,7 @@ def _stats(t_us: np.ndarray) -> dict[str, float]:
 
 def _python_times(arm: str, scenario: str, run, steps: int) -> dict[str, dict[str, float]]:
     """The Python DNF step and raw D + C + g on the replay (µs per call)."""
-    python = make_run(arm, scenario, 0, RUNS[arm][1])[2]
+    python = parity_run(arm, scenario, 0, RUNS[arm][1])[2]
     rp, effort = run.replay, run.effort_limit
     robot = python.model.robot
     model, data = robot.model, robot.model.createData()
@@ -98,15 +97,19 @@ def main() -> int:
     args = parser.parse_args()
     steps, py_steps = (100_000, 2000) if args.quick else (args.steps, args.python_steps)
     cpu = args.cpu if args.cpu is not None else max(os.sched_getaffinity(0))
-    build = build_library(jobs=2)
+    try:
+        build = build_library(jobs=2)
+    except BuildUnavailable as exc:
+        print(f"skipped: the C++ library cannot be built here: {exc}")
+        return 0
     os.sched_setaffinity(0, {cpu})
     rows = {}
     load_before = _uptime()
     for arm in args.arms:
         scenario, duration = RUNS[arm]
-        _, sc, ctrl, plant = make_run(arm, scenario, 0, duration)
+        _, sc, ctrl, plant = parity_run(arm, scenario, 0, duration)
         run = record_run(ctrl, plant, sc)
-        arm_setup, _, fresh, _ = make_run(arm, scenario, 0, duration)
+        arm_setup, _, fresh, _ = parity_run(arm, scenario, 0, duration)
         with tempfile.TemporaryDirectory(prefix="nfdi-cpp-step-") as tmp:
             write_data_directory(fresh, tmp, effort_limit=loop_effort_limit(arm_setup.robot, sc))
             write_replay(run.replay, Path(tmp) / "replay.bin")

@@ -13,12 +13,14 @@ that is the loop, not the port).
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from nfdi.deploy.replay import RecordingController, Replay
+from nfdi.errors import StateBoxWarning
 
 __all__ = [
     "TOLERANCES",
@@ -27,6 +29,7 @@ __all__ = [
     "ReplayParity",
     "closed_loop_parity",
     "loop_effort_limit",
+    "parity_run",
     "record_run",
     "replay_parity",
 ]
@@ -66,6 +69,27 @@ def record_run(controller: Any, plant: Any, scenario: Any) -> RecordedRun:
     effort = loop_effort_limit(as_plant(plant).robot, scenario)
     return RecordedRun(rec.replay(result.u), np.array(rec.commanded),
                        np.array(rec.saturated, dtype=bool), effort, result)
+
+
+def parity_run(arm: str, scenario: str, seed: int, duration: float) -> tuple[Any, Any, Any, Any]:
+    """(arm setup, scenario, a fresh DNF controller, plant) of a run the parity is checked on:
+    ``("two_link", "paper")`` is the paper's experiment 1 (its arm setup, δ = 20 ms); any
+    other pair is the benchmark suite's run of the DNF (``nfdi.bench.suite``, e.g. ``("ur5",
+    "nominal")``, ``("panda", "initial-error")``) at the arm's default δ.
+    """
+    if arm == "two_link" and scenario == "paper":
+        from nfdi.study.setup import ArmSetup
+
+        setup = ArmSetup.paper()
+        sc = setup.scenario(duration, experiment=1, seed=seed)
+        return setup, sc, setup.controller("dnf", seed=seed, scenario=sc), setup.robot
+    from nfdi.bench.suite import BenchSpec, default_delta_of
+    from nfdi.study.runner import build_run
+
+    spec = BenchSpec(arm, "dnf", scenario, seed, default_delta_of(arm), duration).run_spec()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", StateBoxWarning)  # a raw start's out-of-box notice
+        return build_run(spec)
 
 
 def loop_effort_limit(robot: Any, scenario: Any) -> np.ndarray:

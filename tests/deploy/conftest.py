@@ -1,5 +1,5 @@
 """Fixtures of the nfdi.deploy tests: the C++ library, built once per session (cached outside
-the tree by a hash of its sources, nfdi.deploy.build), and recorded closed-loop runs.
+the tree by a hash of its sources, nfdi.deploy.build).
 
 Where cmake, a C++ compiler or Pinocchio's CMake package is missing, the tests that need the
 library are skipped with the reason; with ``NFDI_REQUIRE_CPP=1`` (set by .ci/run) such a skip
@@ -9,7 +9,6 @@ is a failure instead.
 from __future__ import annotations
 
 import os
-import warnings
 
 import pytest
 
@@ -29,23 +28,3 @@ def cpp_build():
         if _require_cpp():
             pytest.fail(f"NFDI_REQUIRE_CPP is set but the C++ library cannot be built: {exc}")
         pytest.skip(f"the C++ library cannot be built here: {exc}")
-
-
-def suite_run(arm: str, scenario: str, seed: int, duration: float):
-    """(arm setup, scenario, a fresh DNF controller, plant) of the benchmark suite's run."""
-    from nfdi.bench.suite import BenchSpec, default_delta_of
-    from nfdi.study.runner import build_run
-
-    spec = BenchSpec(arm, "dnf", scenario, seed, default_delta_of(arm), duration).run_spec()
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # the out-of-box notice of a raw start
-        return build_run(spec)
-
-
-def paper_run(seed: int, duration: float = 20.0):
-    """(arm setup, scenario, a fresh DNF controller, plant) of the paper's experiment 1."""
-    from nfdi.study.setup import ArmSetup
-
-    arm = ArmSetup.paper()
-    scenario = arm.scenario(duration, experiment=1, seed=seed)
-    return arm, scenario, arm.controller("dnf", seed=seed, scenario=scenario), arm.robot

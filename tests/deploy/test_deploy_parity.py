@@ -1,17 +1,22 @@
 """The C++ step is the Python DNF law: replay and closed-loop parity (nfdi.deploy.parity).
 
 The suite runs the paper arm's five seeds and one seed per suite arm and scenario;
-``python -m benchmarks.cpp_parity`` runs the whole matrix (two_link experiment 1, 20 s;
+``python benchmarks/cpp_parity.py`` runs the whole matrix (two_link experiment 1, 20 s;
 ur5 and panda nominal and initial-error, 10 s; seeds 0–4).
 """
 
 from __future__ import annotations
 
 import pytest
-from conftest import paper_run, suite_run
 
 from nfdi.deploy import CppDNFController
-from nfdi.deploy.parity import closed_loop_parity, loop_effort_limit, record_run, replay_parity
+from nfdi.deploy.parity import (
+    closed_loop_parity,
+    loop_effort_limit,
+    parity_run,
+    record_run,
+    replay_parity,
+)
 
 pytestmark = [pytest.mark.roundoff,  # two implementations of one law, compared near round-off
               pytest.mark.filterwarnings("ignore::nfdi.errors.StateBoxWarning")]  # raw starts
@@ -38,7 +43,7 @@ def _replay(cpp_build, make, tmp_path):
 def test_replay_parity_on_the_paper_experiment(cpp_build, tmp_path, seed):
     """Experiment 1, 20 s: per step |Δu| ≤ 1e-10 max|u|, |ΔŴ| ≤ 1e-10 max|Ŵ|,
     |Δx̂| ≤ 1e-12 (1 + |x̂|), the sector-hit flags identical."""
-    parity = _replay(cpp_build, lambda: paper_run(seed), tmp_path)
+    parity = _replay(cpp_build, lambda: parity_run("two_link", "paper", seed, 20.0), tmp_path)
     assert parity.steps == 1000
     assert parity.counts["sector_hit"] > 0  # the VSC switched
 
@@ -48,7 +53,7 @@ def test_replay_parity_on_the_paper_experiment(cpp_build, tmp_path, seed):
 def test_replay_parity_on_the_suite_arms(cpp_build, tmp_path, arm, scenario):
     """The suite's runs, 10 s, seed 0; the raw start's clipped steps exercise notify_applied
     (anti-windup and the realignment of the DNF state)."""
-    parity = _replay(cpp_build, lambda: suite_run(arm, scenario, 0, 10.0), tmp_path)
+    parity = _replay(cpp_build, lambda: parity_run(arm, scenario, 0, 10.0), tmp_path)
     if scenario == "initial-error":
         assert parity.counts["saturated"] > 0
         assert parity.counts["realigned"] > 0
@@ -60,7 +65,7 @@ def test_closed_loop_parity(cpp_build, tmp_path, arm, scenario):
     """The C++ step in nfdi's loop: max|Δq| ≤ max(1e-9 rad, 10 × the Python loop's own drift
     from x(0) + 1e-13 on joint 1)."""
     def make():
-        return paper_run(0) if arm == "two_link" else suite_run(arm, scenario, 0, 10.0)
+        return parity_run(arm, scenario, 0, 20.0 if arm == "two_link" else 10.0)
 
     arm_setup, sc, python, plant = make()
     cpp = _twin(cpp_build, arm_setup, sc, python, tmp_path)

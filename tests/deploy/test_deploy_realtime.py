@@ -9,10 +9,9 @@ import re
 import subprocess
 
 import pytest
-from conftest import paper_run, suite_run
 
 from nfdi.deploy import write_data_directory
-from nfdi.deploy.parity import loop_effort_limit, record_run
+from nfdi.deploy.parity import loop_effort_limit, parity_run, record_run
 from nfdi.deploy.replay import write_replay
 
 pytestmark = pytest.mark.filterwarnings("ignore::nfdi.errors.StateBoxWarning")
@@ -21,10 +20,7 @@ pytestmark = pytest.mark.filterwarnings("ignore::nfdi.errors.StateBoxWarning")
 @pytest.fixture(scope="module", params=["ur5-initial-error", "two_link-paper"])
 def recorded(request, tmp_path_factory):
     """A data directory and a 1-s replay of its closed loop (ur5's raw start clips)."""
-    if request.param == "two_link-paper":
-        arm, scenario, controller, plant = paper_run(0, 1.0)
-    else:
-        arm, scenario, controller, plant = suite_run("ur5", "initial-error", 0, 1.0)
+    arm, scenario, controller, plant = parity_run(*request.param.split("-", 1), 0, 1.0)
     run = record_run(controller, plant, scenario)
     out = tmp_path_factory.mktemp(request.param)
     fresh = arm.controller("dnf", seed=0, scenario=scenario)

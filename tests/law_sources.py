@@ -29,21 +29,26 @@ DATA = ROOT / "tests" / "data" / "law_sources.json"
 REFRESH = "python tests/law_sources.py --write"
 
 _BASELINE = ["nfdi/control/base.py", "nfdi/control/baselines/_params.py"]
+#: the velocity estimate any model-based law can run (docs/src/theory.md §9.3)
+_ESTIMATE = ["nfdi/control/velocity_estimate.py", "nfdi/control/own_model.py",
+             "nfdi/study/velocity_estimates.py"]
 #: law module → the source files (globs, from the repository root) its runs execute.
 LAWS: dict[str, list[str]] = {
     # the DNF: its modules, the nominal model's fast dynamics its premises evaluate, the
-    # sector model and rule base it blends (nfdi/fuzzy), its gains and the gain rule
+    # sector model and rule base it blends (nfdi/fuzzy), its gains, the gain rule and the
+    # velocity estimate it runs when told its encoder differences velocity
     "nfdi.control.dnf": ["nfdi/control/dnf.py", "nfdi/control/dnf_layout.py",
                          "nfdi/control/dnf_realign.py",
                          "nfdi/control/dnf_checks.py", "nfdi/control/dnf_diagnostics.py",
                          "nfdi/control/gains.py", "nfdi/fuzzy/*.py", "nfdi/robot/fast.py",
-                         "nfdi/study/gain_rule.py"],
+                         "nfdi/study/gain_rule.py", *_ESTIMATE],
     "nfdi.control.baselines.dnn": ["nfdi/control/baselines/dnn.py",
                                    "nfdi/control/baselines/_rbf.py", *_BASELINE],
     "nfdi.control.baselines.computed_torque": ["nfdi/control/baselines/computed_torque.py",
-                                               *_BASELINE],
-    "nfdi.control.baselines.pd": ["nfdi/control/baselines/pd.py", *_BASELINE],
-    "nfdi.control.baselines.slotine_li": ["nfdi/control/baselines/slotine_li.py", *_BASELINE],
+                                               *_BASELINE, *_ESTIMATE],
+    "nfdi.control.baselines.pd": ["nfdi/control/baselines/pd.py", *_BASELINE, *_ESTIMATE],
+    "nfdi.control.baselines.slotine_li": ["nfdi/control/baselines/slotine_li.py", *_BASELINE,
+                                          *_ESTIMATE],
     # the simulator: the loop, its record, the plants, the scenario and its reference
     "nfdi.sim.closed_loop": ["nfdi/sim/closed_loop.py", "nfdi/sim/recording.py",
                              "nfdi/sim/sparse_recording.py", "nfdi/sim/schedule.py",
@@ -51,7 +56,8 @@ LAWS: dict[str, list[str]] = {
                              "nfdi/sim/plant_spec.py", "nfdi/sim/pinocchio_plant.py",
                              "nfdi/sim/mujoco_plant.py", "nfdi/sim/friction.py",
                              "nfdi/sim/scenario.py", "nfdi/sim/reference.py",
-                             "nfdi/sim/streaming.py", "nfdi/sim/soft_start.py"],
+                             "nfdi/sim/streaming.py", "nfdi/sim/soft_start.py",
+                             "nfdi/sim/sensor.py"],
 }
 
 

@@ -54,6 +54,7 @@ __all__ = [
     "choose",
     "meets_criterion",
     "run_metrics",
+    "run_searches",
     "search_source",
     "source_checkout",
     "tune",
@@ -205,15 +206,24 @@ def tune(arms: Sequence[str], controllers: Iterable[str] = TUNED_CONTROLLERS, *,
 
     Each finished search is appended to ``out/tuning.jsonl`` (when ``out`` is given) at once.
     """
+    return run_searches(tune_one, arms, controllers, executor=executor,
+                        path=None if out is None else Path(out) / "tuning.jsonl",
+                        progress=progress)
+
+
+def run_searches(search: Any, arms: Sequence[str], controllers: Iterable[str], *,
+                 executor: cf.Executor | None, path: Path | None,
+                 progress: bool) -> list[dict[str, Any]]:
+    """``search(arm, controller)`` for every pair on ``executor`` (default 2 processes), each
+    record appended to ``path`` (JSON lines) as it finishes; the records in plan order."""
     jobs = [(a, c) for a in arms for c in controllers]
     own = executor is None
     pool = cf.ProcessPoolExecutor(max_workers=2) if own else executor
-    path = None if out is None else Path(out) / "tuning.jsonl"
     if path is not None:
         path.parent.mkdir(parents=True, exist_ok=True)
     results = []
     try:
-        futures = {pool.submit(tune_one, a, c): (a, c) for a, c in jobs}
+        futures = {pool.submit(search, a, c): (a, c) for a, c in jobs}
         bar = _bar(len(futures), progress)
         for fut in cf.as_completed(futures):
             rec = fut.result()

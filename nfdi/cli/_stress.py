@@ -18,6 +18,11 @@
   ArmSetup's 0.5 s, 0 the raw start) and ``--effort-limit TAU[,TAU…]`` (effort_limit: the
   actuators' limit in N·m, one value or one per joint, in place of the URDF efforts — the
   clip and the gain rule use it);
+- the sensor (``Scenario.encoder``, :mod:`nfdi.sim.sensor`): ``--encoder-counts N`` (revolute
+  joints quantized to N counts per revolution), ``--encoder-pitch M`` (prismatic joints, M
+  metres per count), ``--encoder-velocity difference|measured`` (the velocity differenced from
+  the quantized positions, the default with an encoder, or the plant's) and
+  ``--encoder-velocity-cutoff HZ`` (a first-order low-pass on the differenced velocity);
 - ``--diagnostics basic|full`` (``full``: the learning conditions' margins per step).
 
 :func:`stress_record` is what ``metrics.json`` echoes under ``"stresses"``.
@@ -35,8 +40,8 @@ from nfdi.cli._plant_args import joint_friction_arg
 from nfdi.cli._types import nonnegative_float, nonnegative_int, positive_float, positive_int
 from nfdi.errors import ConfigError
 
-__all__ = ["add_stress_arguments", "custom_reference", "effort_limit_arg", "parse_payload",
-           "scenario_fields", "stress_record"]
+__all__ = ["add_stress_arguments", "custom_reference", "effort_limit_arg", "encoder_arg",
+           "parse_payload", "scenario_fields", "stress_record"]
 
 #: named references of ``--reference`` besides a CSV path
 NAMED_REFERENCES = ("sine", "paper", "minjerk")
@@ -78,6 +83,16 @@ def add_stress_arguments(p: argparse.ArgumentParser) -> None:
     g.add_argument("--effort-limit", default=None, metavar="TAU[,TAU...]",
                    help="actuator limit [N·m], one value or one per joint, in place of the "
                    "URDF efforts (the clip and the gain rule use it)")
+    g.add_argument("--encoder-counts", type=positive_float, default=None, metavar="N",
+                   help="quantize revolute joints to N encoder counts per revolution")
+    g.add_argument("--encoder-pitch", type=positive_float, default=None, metavar="M",
+                   help="quantize prismatic joints to M metres per count")
+    g.add_argument("--encoder-velocity", choices=("difference", "measured"), default=None,
+                   help="velocity the sensor reports: the backward difference of the "
+                   "(quantized) positions over δ, 0 at the first step (default with an "
+                   "encoder), or the plant's")
+    g.add_argument("--encoder-velocity-cutoff", type=positive_float, default=None, metavar="HZ",
+                   help="first-order low-pass of the differenced velocity at HZ")
     g.add_argument("--diagnostics", choices=("basic", "full"), default="basic",
                    help="full: record the learning conditions' margins per step (dnf)")
 
@@ -163,7 +178,24 @@ def scenario_fields(args: argparse.Namespace, robot: Any) -> dict[str, Any]:
              "record_every": args.record_every if args.record_every != 1 else None,
              "soft_start": args.soft_start,
              "effort_limit": effort_limit_arg(args.effort_limit, robot.n)}
-    return expand_shorthands({k: v for k, v in given.items() if v is not None}, robot)
+    fields = expand_shorthands({k: v for k, v in given.items() if v is not None}, robot)
+    encoder = encoder_arg(args)
+    if encoder is not None:
+        fields["encoder"] = encoder
+    return fields
+
+
+def encoder_arg(args: argparse.Namespace) -> Any:
+    """The :class:`~nfdi.sim.sensor.Encoder` of the sensor options; None when none is given."""
+    from nfdi.sim.sensor import Encoder
+
+    given = (args.encoder_counts, args.encoder_pitch, args.encoder_velocity,
+             args.encoder_velocity_cutoff)
+    if all(v is None for v in given):
+        return None
+    return Encoder(counts_per_rev=args.encoder_counts, metres_per_count=args.encoder_pitch,
+                   velocity=args.encoder_velocity or "difference",
+                   velocity_cutoff=args.encoder_velocity_cutoff)
 
 
 def effort_limit_arg(text: str | None, n: int) -> float | tuple[float, ...] | None:
@@ -193,6 +225,7 @@ def stress_record(args: argparse.Namespace, robot: Any) -> dict[str, Any]:
         "joint_friction": _friction_record(args.joint_friction),
         "soft_start": args.soft_start,
         "effort_limit": args.effort_limit,
+        "encoder": None if encoder_arg(args) is None else encoder_arg(args).to_dict(),
         "diagnostics": args.diagnostics,
         "reference": args.reference,
     }

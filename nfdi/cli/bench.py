@@ -5,6 +5,7 @@
     nfdi bench --arms ur5 panda my_arm.urdf --controllers dnf ct-perturbed --seeds 3
     nfdi bench --retune --arms ur5 --out tuning        # re-run the gain tuning search
     nfdi bench --retune --arms ur5 --out tuning --write-package-data   # ... and ship it
+    nfdi bench --retune --controllers dnf+obs slotine-li+obs --out tuning   # estimate bandwidths
 
 Runs (record + Result) are written to OUT/runs/ as they finish, through the study layer's
 run_many; run the same command again to resume after an interrupt. Writes OUT/runs.csv,
@@ -55,7 +56,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--retune", action="store_true",
                    help="re-run the gain tuning search instead of the suite; writes "
                    "OUT/tuning.jsonl (every candidate) and OUT/tuned_gains.json (the shipped "
-                   "tuned-gains table with the new searches in place of theirs)")
+                   "tuned-gains table with the new searches in place of theirs); controllers "
+                   "named X+obs search their velocity estimate's bandwidth instead "
+                   "(OUT/tuning_estimates.jsonl, OUT/tuned_estimates.json)")
     p.add_argument("--write-package-data", action="store_true",
                    help="with --retune, from a source checkout: also write the table into "
                    "the package (nfdi/study/tuned_gains.json), as the presets read it")
@@ -147,27 +150,51 @@ def _retune(args: argparse.Namespace, out: Path) -> int:
                           "checkout; this nfdi is installed (not run from a git checkout): "
                           "run it from a clone, or copy OUT/tuned_gains.json by hand")
     arms = args.arms or list(bench.ARMS)
-    ctrls = [c for c in (args.controllers or tuning.TUNED_CONTROLLERS)
-             if c in tuning.TUNED_CONTROLLERS]
-    if out.joinpath("tuning.jsonl").exists():
-        out.joinpath("tuning.jsonl").unlink()
-    results = tuning.tune(arms, ctrls, executor=_executor(args), out=out)
-    source = tuning.search_source(_retune_command(args, arms, ctrls))
-    text = tuned_table.dumps(tuned_table.merge(tuned_table.load(), tuning.tuned_entries(results),
-                                               source))
-    (out / tuned_table.PACKAGE_FILE).write_text(text, encoding="utf-8")
+    requested = args.controllers or tuning.TUNED_CONTROLLERS
+    ctrls = [c for c in requested if c in tuning.TUNED_CONTROLLERS]
+    estimated = [c for c in requested if c.endswith("+obs")]
+    written: list[Path] = []
+    results: list[dict[str, Any]] = []
+    if ctrls:
+        results += _retune_table(args, out, arms, ctrls, package, tuning.tune, "tuning.jsonl",
+                                 tuned_table.PACKAGE_FILE, written)
+    if estimated:
+        from nfdi.bench.estimate_tuning import tune_estimates
+        from nfdi.study.velocity_estimates import ESTIMATES_FILE
+
+        results += _retune_table(args, out, arms, estimated, package, tune_estimates,
+                                 "tuning_estimates.jsonl", ESTIMATES_FILE, written)
     for rec in results:
         score = "—" if rec["score"] is None else f"{rec['score']:.3g}"
         verdict = "meets" if rec["meets"] else "DOES NOT MEET"
         print(f"{rec['arm']:>10} {rec['controller']:>14}: s = {rec['scale']:<6g} "
               f"score {score} rad, {verdict} the criterion")
-    written = [out / tuned_table.PACKAGE_FILE]
-    if args.write_package_data:
-        written.append(package / "nfdi" / "study" / tuned_table.PACKAGE_FILE)
-        written[-1].write_text(text, encoding="utf-8")
-    print(f"nfdi bench --retune: {len(results)} searches; the tuned table with them: "
+    print(f"nfdi bench --retune: {len(results)} searches; the tuned tables with them: "
           f"{', '.join(map(str, written))}", file=sys.stderr)
     return 0
+
+
+def _retune_table(args: argparse.Namespace, out: Path, arms: list[str], ctrls: list[str],
+                  package: Path | None, search: Any, log: str, table_file: str,
+                  written: list[Path]) -> list[dict[str, Any]]:
+    """One search (gains or velocity-estimate bandwidths) and its table, merged into the
+    shipped one; appends the files written to ``written``."""
+    from nfdi.bench import tuning
+    from nfdi.study import tuned_table
+
+    if out.joinpath(log).exists():
+        out.joinpath(log).unlink()
+    results = search(arms, ctrls, executor=_executor(args), out=out)
+    source = tuning.search_source(_retune_command(args, arms, ctrls))
+    shipped = Path(__file__).resolve().parents[1] / "study" / table_file
+    text = tuned_table.dumps(tuned_table.merge(tuned_table.load(shipped),
+                                               tuning.tuned_entries(results), source))
+    (out / table_file).write_text(text, encoding="utf-8")
+    written.append(out / table_file)
+    if args.write_package_data:
+        written.append(package / "nfdi" / "study" / table_file)
+        written[-1].write_text(text, encoding="utf-8")
+    return results
 
 
 def _retune_command(args: argparse.Namespace, arms: list[str], ctrls: list[str]) -> str:

@@ -19,6 +19,7 @@ Own references and stresses (each a Scenario field; docs: "Scenario field <-> CL
     nfdi simulate --reference minjerk --goal 0.5,-0.5 --move-time 2
     nfdi simulate --noise-q 1e-3 --noise-v 1e-2 --measurement-delay 2 --payload 2@10
     nfdi simulate --joint-friction urdf --record-every 10 --duration 60
+    nfdi simulate ur5 --encoder-counts 65536       # quantized q, differenced q̇ (dnf estimates it)
 
 metrics.json echoes them under "stresses" and records the gains used under "controller"
 (for dnf: the DNFGains of the gain rule at this δ, and their per-joint resolution; printed);
@@ -74,6 +75,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--priors", choices=("physical", "rule"), default="physical",
                    help="DNF priors: consequents of the perturbed robot (default) or the "
                    "paper's 0–50 %% perturbation of every consequent")
+    p.add_argument("--velocity-estimate", choices=("scenario", "on", "off"), default=None,
+                   help="model-based controllers: estimate the velocity on their own model "
+                   "(on), only when the encoder differences it (scenario: dnf's default), or "
+                   "not (off: the baselines' default)")
     p.add_argument("--allow-uncertified", action="store_true",
                    help="dnf: use a sector model whose exactness certificate FAILED (refused "
                    "by default)")
@@ -140,11 +145,20 @@ def _setup(args: argparse.Namespace) -> Any:
 
 
 def _overrides(args: argparse.Namespace) -> dict[str, Any]:
-    """The options the controller's factory takes (``--model``, ``--allow-uncertified``)."""
+    """The options the controller's factory takes (``--model``, ``--allow-uncertified``,
+    ``--velocity-estimate``)."""
+    from nfdi.errors import ConfigError
     from nfdi.study.registry import accepts
 
     wanted = {"model": args.model, "allow_uncertified": args.allow_uncertified or None}
-    return {k: v for k, v in wanted.items() if v is not None and accepts(args.controller, k)}
+    out = {k: v for k, v in wanted.items() if v is not None and accepts(args.controller, k)}
+    if args.velocity_estimate is not None:
+        if not accepts(args.controller, "velocity_estimate"):
+            raise ConfigError(f"--velocity-estimate: controller {args.controller!r} has no "
+                              "model to estimate the velocity on")
+        out["velocity_estimate"] = None if args.velocity_estimate == "off" else \
+            args.velocity_estimate
+    return out
 
 
 def _gains_line(controller: Any) -> str:

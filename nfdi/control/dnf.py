@@ -85,8 +85,11 @@ __all__ = ["DIAGNOSTIC_KEYS", "LAW_VERSION", "DNFController", "regressor_vector"
 #: numerics, what it records); saved runs of another version are re-run on resume.
 #: tests/test_law_versions.py fails when this module's sources change and it does not.
 #: 2: memberships by a true division (exact at the premise bounds), round-off floors.
-#: 3: the realignment after a clip (DNFGains.after_clip), the gain rule's r0 = exp(−δΛ).
-LAW_VERSION = 3
+#: 3: the realignment after a clip (DNFGains.after_clip), the gain rule's r0 = exp(−δΛ); or,
+#:    made alongside, the sector margin alpha_M_margin and the velocity estimate when told its
+#:    encoder.
+#: 4: both of 3's changes together.
+LAW_VERSION = 4
 
 _NEXT_SET = (1, 2, 0)  # the step buffer set after set i
 _add_reduce = np.add.reduce

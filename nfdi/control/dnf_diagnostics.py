@@ -137,6 +137,23 @@ class DNFReadouts:
         n, phi = self.n, self._phi_prev
         return regressor_vector(self._theta_prev, phi[:n], phi[n : 3 * n])
 
+    def blended_model(self, x: np.ndarray, *, learned: bool = True
+                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(M̂, Â, b̂) = Σ_i θ_i(z(x)) (M_i^0 + ΔM̂_i, A_i^0 + ΔÂ_i, b_i^0 + Δb̂_i) at x = [q; q̇]:
+        the controller's rule model (docs/src/theory.md §1–§2; the premises on its nominal
+        robot); the priors alone when ``learned`` is False. Fresh (n, n), (n, 2n), (n,)."""
+        n, K, nk = self.n, self.K, self._nk
+        model = self.model
+        theta = np.asarray(model.rules.firing_strengths(model.premise_values(x)), dtype=float)
+        B = self._PW.dot(theta)
+        P = B[:nk].reshape(n, K)
+        if learned:
+            Wb = self._wscale * B[nk:]
+            if self._W0 is not None:
+                Wb = Wb + self._W0.dot(theta)
+            P = P + Wb.reshape(n, K)
+        return P[:, :n].copy(), P[:, n:3 * n].copy(), P[:, 3 * n].copy()
+
     @property
     def weight_bound(self) -> float:
         """Current p (weight bound of eq. (24))."""

@@ -61,7 +61,7 @@ class ResolvedGains:
         r: r diagonal (n,) (r_0 or exp(−δ λ_l), or given).
         eta: η diagonal (n,).
         a: a(k) ≡ a, per joint (n,).
-        alpha_M: α_M (given or the model's estimate).
+        alpha_M: α_M (given or the model's estimate) times ``alpha_M_margin``.
         delta: δ.
     """
 
@@ -96,6 +96,13 @@ class DNFGains:
         sigma: σ ≥ 0, leakage toward W_0 (§6).
         alpha_M: α_M, bound of ‖M⁻¹‖ (§5, eq. (24)): a number > 0 or ``"estimate"`` for
             ``model.alpha_M_estimate`` = max over the box of δ / λ_min(D).
+        alpha_M_margin: c ≥ 1, the sector (24) uses the looser bound c α_M of ‖M⁻¹‖ (1, the
+            default: α_M itself). Inside the sector u_n is the linear feedback
+            −2 r_l g_l² / (c α_M (p + g_l)²) S_e, which with c = 1 puts the deflection of the
+            lightest direction near −r_l (an alternation at the Nyquist frequency); c = 2 keeps
+            every deflection pole in [0, r] (docs/src/theory.md §9.2; what the velocity
+            estimate of :mod:`nfdi.control.velocity_estimate` runs with). η = ``"auto"`` is not
+            affected.
         weight_bound: p of eq. (24) (bound of |w̃_ij|): the start value (adaptive) or the value
             (constant). ``None`` → ``weight_bound_min``.
         weight_bound_min, weight_bound_max: p ∈ [p_min, p_max].
@@ -138,6 +145,7 @@ class DNFGains:
     eta_scale: float = 0.5  # κ of eta="auto"
     sigma: float = 2.5e-6  # σ
     alpha_M: str | float = "estimate"  # α_M
+    alpha_M_margin: float = 1.0  # c: the sector's bound c α_M
     weight_bound: float | None = None  # p
     weight_bound_min: float = 0.02  # p_min
     weight_bound_max: float = 2.5  # p_max
@@ -249,6 +257,9 @@ class DNFGains:
             raise ConfigError(
                 f"DNFGains.alpha_M (α_M) must be > 0 or 'estimate', got {self.alpha_M!r}"
             )
+        if not (math.isfinite(self.alpha_M_margin) and self.alpha_M_margin >= 1):
+            raise ConfigError(f"DNFGains.alpha_M_margin (c) must be ≥ 1, got "
+                              f"{self.alpha_M_margin!r}")
         self._check_vsc()
         _choice("vsc_adaptation", self.vsc_adaptation, VSC_ADAPTATIONS)
         _choice("sector_denominator", self.sector_denominator, SECTOR_DENOMINATORS)
@@ -273,7 +284,8 @@ class DNFGains:
             return isinstance(value, numbers.Real) and not isinstance(value, bool)
 
         for name in ("sigma", "weight_bound_min", "weight_bound_max", "vsc_gain_min",
-                     "vsc_gain_max", "alpha0", "weight_init_scale", "eta_scale"):
+                     "vsc_gain_max", "alpha0", "weight_init_scale", "eta_scale",
+                     "alpha_M_margin"):
             if not real(getattr(self, name)):
                 raise ConfigError(f"DNFGains.{name} must be a number, got "
                                   f"{getattr(self, name)!r}")
@@ -397,7 +409,8 @@ class DNFGains:
             eta = self.eta_scale / (r * scale)
         else:
             eta = as_vector(self.eta, n, "DNFGains.eta", finite=True)
-        return ResolvedGains(lam=lam, r0=r0, r=r, eta=eta, a=a, alpha_M=alpha_M, delta=delta)
+        return ResolvedGains(lam=lam, r0=r0, r=r, eta=eta, a=a,
+                             alpha_M=alpha_M * float(self.alpha_M_margin), delta=delta)
 
     def check(self, model: SectorModel, *, x0: Any = None, xd0: Any = None, xd1: Any = None
               ) -> ConditionReport:

@@ -4,8 +4,10 @@ See docs/src/architecture.md, nfdi.sim.
 
 At every controller instant t_k = k δ (k = 0..K−1):
 
-1. measure y(k) = x(k) + noise (seeded; ``Scenario.sensor_noise``); the controller sees y(k),
-   or y(max(k − d, 0)) with ``measurement_delay`` = d periods;
+1. measure y(k) = s(x(k)) + noise (seeded; ``Scenario.sensor_noise``), s the sensor
+   (:mod:`nfdi.sim.sensor`: the identity, or with ``Scenario.encoder`` the quantized positions
+   and their differenced velocity, which never hands over the plant's q̇); the controller sees
+   y(k), or y(max(k − d, 0)) with ``measurement_delay`` = d periods;
 2. u_c = controller.step(k, y, x_d(k), x_d(k+1), q̈_d(k)), timed with ``time.perf_counter``
    (with ``Scenario.soft_start`` = T_s > 0 the reference handed over is the blend
    x_r = x_d + ε of :mod:`nfdi.sim.soft_start`, from the measured y(0), for t < T_s);
@@ -54,6 +56,7 @@ from nfdi.sim.recording import Recording
 from nfdi.sim.result import Result
 from nfdi.sim.scenario import GRID_TOL, Scenario
 from nfdi.sim.schedule import plant_schedule
+from nfdi.sim.sensor import EncoderSensor
 from nfdi.sim.soft_start import SoftStart
 from nfdi.sim.sparse_recording import SparseRecording
 
@@ -69,7 +72,9 @@ __all__ = [
 #: Version of the simulator (this loop, its record, the plants, scenarios and references of
 #: nfdi.sim): bump it when a change can alter a run; saved runs of another version are re-run
 #: on resume. tests/test_law_versions.py fails when those sources change and it does not.
-LAW_VERSION = 2
+#: 2: the soft start and Scenario.effort_limit; or, made alongside, the encoder sensor.
+#: 3: both of 2's changes together.
+LAW_VERSION = 3
 
 #: Former private names, kept for scripts that imported them from this module.
 _schedule, _progress_bar = plant_schedule, progress_bar
@@ -267,12 +272,17 @@ class _Run(Recording):
         self.noisy = bool(np.any(self.noise > 0))
         self.effort = sc.effort_limits(self.robot.effort_limit)
         self.clip = sc.saturate and bool(np.any(np.isfinite(self.effort)))
+        self.sensor = (None if sc.encoder is None
+                       else EncoderSensor(sc.encoder, self.robot, sc.delta))
         self.seg = 0  # the schedule segment of the current plant step
         return x0
 
     def measure(self) -> np.ndarray:
-        """y(k) = x(k) + noise."""
-        y = np.concatenate([self.q_now, self.v_now])
+        """y(k) = s(x(k)) + noise (once per instant: the sensor differences in order)."""
+        if self.sensor is None:
+            y = np.concatenate([self.q_now, self.v_now])
+        else:
+            y = np.concatenate(self.sensor.read(self.q_now, self.v_now))
         if self.noisy:
             y += self.noise * self.rng.standard_normal(2 * self.n)
         return y
@@ -371,4 +381,5 @@ def _condition_monitor(controller: Controller) -> Any:
     from nfdi.control.conditions import ConditionMonitor
     from nfdi.control.dnf import DNFController
 
-    return ConditionMonitor(controller) if isinstance(controller, DNFController) else None
+    dnf = getattr(controller, "inner", controller)  # a VelocityEstimating's controller
+    return ConditionMonitor(dnf) if isinstance(dnf, DNFController) else None

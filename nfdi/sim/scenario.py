@@ -29,6 +29,7 @@ from nfdi.errors import ConfigError, ShapeError
 from nfdi.sim.friction import JointFriction, friction_from_dict
 from nfdi.sim.reference import PaperReference, Reference, reference_from_dict
 from nfdi.sim.scenario_keywords import checked_keywords, keywords_checked
+from nfdi.sim.sensor import Encoder, encoder_from_dict
 
 if TYPE_CHECKING:  # annotations only
     from nfdi.robot import Robot
@@ -189,6 +190,11 @@ class Scenario:
             plant's URDF ``<dynamics damping friction>``: ``robot.damping``,
             ``robot.friction``) or a :class:`~nfdi.sim.friction.JointFriction`. Unknown to
             the controllers.
+        encoder: what the joint sensors report (:mod:`nfdi.sim.sensor`, docs/src/theory.md
+            §9.1): ``None`` (the plant's q and q̇, the default) or an
+            :class:`~nfdi.sim.sensor.Encoder` (or its dict): positions quantized per joint and
+            the velocity differenced from them over δ (0 at k = 0), before the noise and the
+            delay. The score stays on the plant's true q.
         seed: seed of the sensor noise (and recorded in the Result).
         name: label.
         record_every: k ≥ 1: the Result keeps every k-th controller step (and the last
@@ -215,6 +221,8 @@ class Scenario:
     sensor_noise: float | tuple[float, ...] = 0.0
     measurement_delay: int = 0
     joint_friction: str | JointFriction | None = None
+    # -- sensing (nfdi.sim.sensor): quantize → difference → noise → delay
+    encoder: Encoder | None = None
     seed: int = 0
     name: str = ""
     record_every: int = 1
@@ -310,6 +318,7 @@ class Scenario:
             raise ConfigError("joint_friction takes None, 'urdf' or a JointFriction (not a "
                               "bool): joint_friction='urdf' applies the URDF's <dynamics>")
         object.__setattr__(self, "joint_friction", friction_from_dict(self.joint_friction))
+        object.__setattr__(self, "encoder", encoder_from_dict(self.encoder))
         self._check_start_and_limits()
         n = self.reference.n
         if n is not None:
@@ -391,6 +400,8 @@ class Scenario:
             raise ShapeError(
                 f"effort_limit has {len(self.effort_limit)} entries; expected 1 or n = {n}"
             )
+        if self.encoder is not None:
+            self.encoder.check_size(n)
 
     def replace(self, **changes: Any) -> Scenario:
         """A copy with some fields changed (validated again; aliases as in ``Scenario``)."""
@@ -416,6 +427,7 @@ class Scenario:
             "joint_friction": (self.joint_friction.to_dict()
                                if isinstance(self.joint_friction, JointFriction)
                                else self.joint_friction),
+            "encoder": None if self.encoder is None else self.encoder.to_dict(),
             "seed": self.seed,
             "name": self.name,
             "record_every": self.record_every,

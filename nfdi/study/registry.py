@@ -108,6 +108,8 @@ class _Entry:
 
 
 _REGISTRY: dict[str, _Entry] = {}
+#: Aliases that take the gain presets of another name (``ct-exact+obs``: ``ct-exact``'s).
+_GAINS_OF: dict[str, str] = {}
 
 
 def _first_line(doc: str | None) -> str:
@@ -198,7 +200,7 @@ def _merged(name: str, arm: Any, overrides: dict[str, Any],
     for key, value in overrides.items():  # a dict refines a preset object (e.g. DNFGains)
         old = merged.get(key)
         merged[key] = (old.replace(**value) if isinstance(value, dict)
-                       and hasattr(old, "replace") else value)
+                       and hasattr(old, "replace") and not isinstance(old, str) else value)
     return entry, merged
 
 
@@ -211,6 +213,7 @@ def preset_keywords(name: str, arm: Any, *, effort: Any = None) -> dict[str, Any
     entry = _entry(name)
     if not entry.presets:
         return {}
+    name = _GAINS_OF.get(name, name)
     family = name if name in FAMILIES else entry.base or entry.name
     return arm.gains(family) if effort is None else arm.gains(family, effort=effort)
 
@@ -286,14 +289,41 @@ def build_controller(name: str, arm: Any, *, seed: int | None = None, scenario: 
 @register_controller("dnf", seeded=True, presets=True, law_module="nfdi.control.dnf")
 def _dnf(ctx: BuildContext, gains: Any = None, priors: str | None = None,
          fraction: float | None = None, model: str | None = None,
-         allow_uncertified: bool = False) -> Any:
-    """DNF (neuro-fuzzy dynamic inversion) on the arm's sector model; priors by name."""
+         allow_uncertified: bool = False, velocity_estimate: Any = "scenario") -> Any:
+    """DNF (neuro-fuzzy dynamic inversion) on the arm's sector model; priors by name; with the
+    velocity estimate when told its encoder differences velocity (velocity_estimate=)."""
     from nfdi.control.dnf import DNFController
+    from nfdi.control.gains import DNFGains
+    from nfdi.study.velocity_estimates import (
+        DNF_ALPHA_MARGIN,
+        dnf_estimate_model,
+        estimating,
+        with_estimate,
+    )
 
     kind = "exact" if model == "exact" else priors
     rules = ctx.arm.priors(kind, fraction=fraction, seed=ctx.prior_seed, delta=ctx.delta)
-    return DNFController(ctx.arm.model_at(ctx.delta), rules, gains, name=ctx.name,
+    estimate = estimating(velocity_estimate, ctx.scenario)
+    if estimate:  # theory.md §9.2: no deflection pole on the negative axis
+        gains = (DNFGains() if gains is None else gains).replace(alpha_M_margin=DNF_ALPHA_MARGIN)
+    ctrl = DNFController(ctx.arm.model_at(ctx.delta), rules, gains, name=ctx.name,
                          allow_uncertified=bool(allow_uncertified))
+    if not estimate:
+        return ctrl
+    own = dnf_estimate_model(ctx, velocity_estimate, kind or ctx.arm.prior_kind, fraction, ctrl)
+    return with_estimate(ctrl, ctx, velocity_estimate, own)
+
+
+def _estimated(ctx: BuildContext, ctrl: Any, setting: Any, robot: Any, label: str) -> Any:
+    """``ctrl`` with the velocity estimate on the robot it knows, when ``setting`` asks."""
+    from nfdi.study.velocity_estimates import estimating, with_estimate
+
+    if not estimating(setting, ctx.scenario):
+        return ctrl
+    from nfdi.control.own_model import RobotModel
+
+    oracle = " (the plant's rigid-body model: an oracle)" if label in ("exact", "nominal") else ""
+    return with_estimate(ctrl, ctx, setting, RobotModel(robot, label + oracle))
 
 
 @register_controller("dnn", presets=True, law_module="nfdi.control.baselines.dnn",
@@ -314,46 +344,54 @@ def _dnn(ctx: BuildContext, **gains: Any) -> Any:
 @register_controller("ct", seeded=True, presets=True,
                      law_module="nfdi.control.baselines.computed_torque",
                      gains_of="nfdi.control.baselines:ComputedTorqueController")
-def _ct(ctx: BuildContext, model: str = "perturbed", **gains: Any) -> Any:
+def _ct(ctx: BuildContext, model: str = "perturbed", velocity_estimate: Any = None,
+        **gains: Any) -> Any:
     """Computed torque (continuous design) on the robot it knows (model=)."""
     from nfdi.control.baselines import ComputedTorqueController
 
     robot, label = ctx.known_robot(model)
-    return ComputedTorqueController(robot, ctx.delta, name=ctx.name, model_label=label, **gains)
+    ctrl = ComputedTorqueController(robot, ctx.delta, name=ctx.name, model_label=label, **gains)
+    return _estimated(ctx, ctrl, velocity_estimate, robot, label)
 
 
 @register_controller("dct", seeded=True, presets=True,
                      law_module="nfdi.control.baselines.computed_torque",
                      gains_of="nfdi.control.baselines:DiscreteComputedTorqueController")
-def _dct(ctx: BuildContext, model: str = "perturbed", **gains: Any) -> Any:
+def _dct(ctx: BuildContext, model: str = "perturbed", velocity_estimate: Any = None,
+         **gains: Any) -> Any:
     """Discrete computed torque, S(k+1) = r S(k), on the robot it knows (model=)."""
     from nfdi.control.baselines import DiscreteComputedTorqueController
 
     robot, label = ctx.known_robot(model)
-    return DiscreteComputedTorqueController(robot, ctx.delta, name=ctx.name, model_label=label,
+    ctrl = DiscreteComputedTorqueController(robot, ctx.delta, name=ctx.name, model_label=label,
                                             **gains)
+    return _estimated(ctx, ctrl, velocity_estimate, robot, label)
 
 
 @register_controller("pd-g", presets=True, law_module="nfdi.control.baselines.pd",
                      gains_of="nfdi.control.baselines:PDGravityController")
-def _pd_g(ctx: BuildContext, model: str = "nominal", **gains: Any) -> Any:
+def _pd_g(ctx: BuildContext, model: str = "nominal", velocity_estimate: Any = None,
+          **gains: Any) -> Any:
     """PD + gravity compensation from the known robot (default the nominal arm)."""
     from nfdi.control.baselines import PDGravityController
 
-    robot, _ = ctx.known_robot(model)
-    return PDGravityController(robot, ctx.delta, name=ctx.name, **gains)
+    robot, label = ctx.known_robot(model)
+    ctrl = PDGravityController(robot, ctx.delta, name=ctx.name, **gains)
+    return _estimated(ctx, ctrl, velocity_estimate, robot, label)
 
 
 @register_controller("slotine-li", seeded=True, presets=True,
                      law_module="nfdi.control.baselines.slotine_li",
                      gains_of="nfdi.control.baselines:SlotineLiController")
-def _slotine_li(ctx: BuildContext, model: str = "perturbed", **gains: Any) -> Any:
+def _slotine_li(ctx: BuildContext, model: str = "perturbed", velocity_estimate: Any = None,
+                **gains: Any) -> Any:
     """Slotine–Li adaptive control, π̂(0) from the known robot (default perturbed)."""
     from nfdi.control.baselines import SlotineLiController
 
     robot, label = ctx.known_robot(model)
-    return SlotineLiController(ctx.arm.robot, ctx.delta, robot.inertial_parameters(),
+    ctrl = SlotineLiController(ctx.arm.robot, ctx.delta, robot.inertial_parameters(),
                                name=ctx.name, prior_label=label, **gains)
+    return _estimated(ctx, ctrl, velocity_estimate, robot, label)
 
 
 register_alias("dnn-1ms", "dnn", "dnn at δ = 1 ms", delta=0.001)
@@ -367,3 +405,13 @@ register_alias("dct-perturbed", "dct", "dct with the perturbed model", model="pe
 register_alias("slotine-li-1ms", "slotine-li", "slotine-li at δ = 1 ms", delta=0.001)
 register_alias("pd", "pd-g", "pd-g with the perturbed robot's gravity (nfdi simulate's pd)",
                seeded=True, model="perturbed")
+# with the velocity estimate on the controller's own model (docs/src/theory.md §9.3)
+register_alias("dnf+obs", "dnf", "dnf with the velocity estimate on its priors' robot",
+               velocity_estimate="on")
+register_alias("dnf-raw", "dnf", "dnf without the velocity estimate (the measurement as given)",
+               velocity_estimate=None)
+_GAINS_OF.update({"dnf+obs": "dnf", "dnf-raw": "dnf"})
+for _name in ("ct-perturbed", "dct-perturbed", "slotine-li", "ct-exact", "dct-exact", "pd-g"):
+    register_alias(f"{_name}+obs", _name, f"{_name} with the velocity estimate on its own robot",
+                   velocity_estimate="on")
+    _GAINS_OF[f"{_name}+obs"] = _name

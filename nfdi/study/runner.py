@@ -108,8 +108,9 @@ class RunSpec:
     @property
     def digest(self) -> str:
         """SHA-256 of the spec, the robot's fingerprint, the plant, nfdi's version, the
-        controller's gain presets and the law versions of its controller and of the simulator
-        (what a saved run must match to be reused)."""
+        controller's gain presets, its velocity estimate's tuned bandwidth scale and the law
+        versions of its controller and of the simulator (what a saved run must match to be
+        reused)."""
         return _sha(_hashed_fields(self))
 
     def __hash__(self) -> int:
@@ -128,7 +129,9 @@ def _hashed_fields(spec: RunSpec) -> dict[str, Any]:
     from nfdi import __version__
     from nfdi._checks import jsonable
     from nfdi.sim.plant_spec import PlantSpec
+    from nfdi.study.presets import arm_key
     from nfdi.study.registry import preset_keywords
+    from nfdi.study.velocity_estimates import estimate_scale
 
     arm = _parent_arm(spec)
     doc = spec.to_dict()
@@ -139,6 +142,7 @@ def _hashed_fields(spec: RunSpec) -> dict[str, Any]:
     return {"spec": doc, "robot_fingerprint": arm.robot.fingerprint,
             "nfdi_version": __version__,
             "presets": jsonable(presets, "gain presets", nan_to_none=True),
+            "estimate_scale": estimate_scale(arm_key(arm.robot), spec.controller),
             "law_versions": expected_law_versions(spec.controller)}
 
 

@@ -42,3 +42,21 @@ def test_write_package_data_needs_a_source_checkout(tmp_path, monkeypatch, capsy
     assert main(argv) == 2
     assert "source checkout" in capsys.readouterr().err
     assert not (tmp_path / "t").exists()
+
+
+def test_retune_of_an_obs_controller_searches_its_estimate_bandwidth(tmp_path):
+    """--controllers X+obs runs the estimate search on the encoder (8 candidates) and writes
+    OUT/tuned_estimates.json in the tuned table's format; the gains table is not touched."""
+    from nfdi.bench.tuning import CANDIDATES
+    from nfdi.study.velocity_estimates import ESTIMATES_FILE
+
+    out = tmp_path / "tune"
+    argv = ["bench", "--retune", "--arms", "two_link", "--controllers", "pd-g+obs", "--out",
+            str(out)]
+    assert main(argv) == 0
+    assert not (out / tuned_table.PACKAGE_FILE).exists()
+    table = tuned_table.load(out / ESTIMATES_FILE)
+    entry = table["tuned"]["two_link"]["pd-g+obs"]
+    search = json.loads((out / "tuning_estimates.jsonl").read_text().splitlines()[0])
+    assert [c["scale"] for c in search["candidates"]] == list(CANDIDATES)
+    assert search["encoder"]["counts_per_rev"] == 2**16 and entry["scale"] == search["scale"]

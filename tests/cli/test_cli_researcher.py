@@ -132,3 +132,25 @@ def test_soft_start_and_effort_limit_reach_the_scenario_and_the_gains(tmp_path, 
     assert np.all(kp <= kp_urdf) and np.any(kp < kp_urdf)  # designed for 20 N·m
     rc = main(["simulate", "--effort-limit", "1,2,3", "--out", str(tmp_path / "bad")])
     assert rc == 2 and "--effort-limit needs one value or 2" in capsys.readouterr().err
+
+
+def test_encoder_flags_reach_the_scenario_and_the_dnf_estimates(tmp_path):
+    """--encoder-counts sets Scenario.encoder (differenced velocity by default), echoed in
+    metrics.json; the dnf, told its sensor, runs the velocity estimate; --velocity-estimate
+    off runs it without."""
+    out = tmp_path / "enc"
+    rc = main(["simulate", "--controller", "dnf", "--duration", "0.4", "--encoder-counts",
+               "65536", "--out", str(out), "--no-figures"])
+    assert rc == 0
+    sc = Result.load(out / "result.npz").meta["scenario"]
+    assert sc["encoder"] == {"counts_per_rev": 65536.0, "metres_per_count": None,
+                             "velocity": "difference", "velocity_cutoff": None}
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["stresses"]["encoder"]["counts_per_rev"] == 65536.0
+    assert metrics["controller"]["velocity_estimate"]["kind"] == "extended-state observer"
+    assert metrics["controller"]["gains"]["alpha_M_margin"] == 2.0
+    raw = tmp_path / "raw"
+    rc = main(["simulate", "--controller", "dnf", "--duration", "0.4", "--encoder-counts",
+               "65536", "--velocity-estimate", "off", "--out", str(raw), "--no-figures"])
+    assert rc == 0
+    assert "velocity_estimate" not in json.loads((raw / "metrics.json").read_text())["controller"]

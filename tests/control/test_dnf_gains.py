@@ -49,6 +49,7 @@ def test_resolve_broadcasts_and_r_choices():
         ("sigma", -1e-6, "sigma"),
         ("alpha_M", 0.0, "alpha_M"),
         ("alpha_M", "guess", "alpha_M"),
+        ("alpha_M_margin", 0.5, "alpha_M_margin"),
         ("alpha0", 1.0, "alpha0"),
         ("learning_law", "sgd", "learning_law"),
         ("learning_regressor", "next", "learning_regressor"),
@@ -139,3 +140,12 @@ def test_wrong_types_are_config_errors(field, value, message):
 
     with pytest.raises(ConfigError, match=message):
         DNFGains(**{field: value})
+
+
+def test_alpha_M_margin_scales_the_sector_bound_only():
+    """alpha_M_margin c multiplies the resolved α_M (the sector's bound) and leaves η = "auto"
+    of a model with per-joint bounds as it was."""
+    one = DNFGains(alpha_M_margin=1.0).resolve(2, 0.01, 0.3, alpha_M_joints=(0.1, 0.2))
+    two = DNFGains(alpha_M_margin=2.0).resolve(2, 0.01, 0.3, alpha_M_joints=(0.1, 0.2))
+    assert two.alpha_M == 2 * one.alpha_M == 0.6
+    np.testing.assert_array_equal(two.eta, one.eta)

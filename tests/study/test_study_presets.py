@@ -34,11 +34,39 @@ def arms():
             "so100": ArmSetup("so100")}
 
 
+#: DNFGains fields added since, at the values that run the law of then (issue 21's sector
+#: margin): the digest of MAIN_DIGESTS is that of the presets without them.
+ADDED_FIELDS = {"alpha_M_margin": 1.0}
+
+
+def digest_without_added_fields(arm, controller):
+    """presets_digest's hash of the presets with the fields of ADDED_FIELDS left out (each
+    checked to be at its value of then)."""
+    import hashlib
+    import json
+
+    from nfdi.sim.result import jsonable
+    from nfdi.study.presets import gains_for
+
+    doc = {k: (v.to_dict() if hasattr(v, "to_dict") else v)
+           for k, v in gains_for(arm, controller).items()}
+    gains = doc.get("gains", {})
+    for field, value in ADDED_FIELDS.items():
+        if field in gains:
+            assert gains.pop(field) == value
+    text = json.dumps(jsonable(doc, "gain presets", nan_to_none=True), sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
 @pytest.mark.parametrize(("arm", "controller"), sorted(MAIN_DIGESTS))
 def test_presets_digest_is_the_one_of_the_python_literal(arms, arm, controller):
     """The gain presets hash as pinned (a change of the rule or the table changes them, and
-    saved runs are re-run): the hand-tuned two-link baselines as when the table was a literal."""
-    assert presets_digest(arms[arm], controller) == MAIN_DIGESTS[(arm, controller)]
+    saved runs are re-run): the hand-tuned two-link baselines as when the table was a literal;
+    the DNF's once the DNFGains fields added since the pin are left out (at their values of
+    then), the others' as presets_digest gives them today."""
+    assert digest_without_added_fields(arms[arm], controller) == MAIN_DIGESTS[(arm, controller)]
+    if controller != "dnf":
+        assert presets_digest(arms[arm], controller) == MAIN_DIGESTS[(arm, controller)]
 
 
 def test_shipped_table_names_its_provenance():

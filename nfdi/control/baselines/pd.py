@@ -21,7 +21,7 @@ __all__ = ["LAW_VERSION", "PD_DIAGNOSTIC_KEYS", "PDGravityController"]
 #: Version of this law: bump it when a change can alter a run (the equations, a default, the
 #: numerics, what it records); saved runs of another version are re-run on resume.
 #: tests/test_law_versions.py fails when this module's sources change and it does not.
-LAW_VERSION = 1
+LAW_VERSION = 2
 
 PD_DIAGNOSTIC_KEYS = ("gravity", "error")
 

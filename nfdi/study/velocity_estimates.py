@@ -1,0 +1,134 @@
+"""The velocity estimate as the registry's controllers take it: ``velocity_estimate=``.
+
+See docs/src/theory.md §9.3. A model-based factory of :mod:`nfdi.study.registry` (``dnf``,
+``ct``, ``dct``, ``pd-g``, ``slotine-li``) takes
+
+- ``velocity_estimate=None`` — the measurement as the sensor gives it (the baselines'
+  default);
+- ``"scenario"`` — the estimate when the run's scenario says the velocity is a difference of
+  encoder counts (``Scenario.encoder.velocity == "difference"``), none otherwise: the
+  controller is told its sensor, as it is told its period (the DNF's default; with the ideal
+  sensor it runs the paper's law unchanged);
+- ``"on"`` — always, or a dict ``{"scale": s_o}`` / ``{"bandwidth": ω_o}`` (rad/s) and
+  ``"model"`` (below) to set them.
+
+The estimate (:class:`~nfdi.control.velocity_estimate.VelocityObserver`) runs on the
+controller's own model: computed torque, discrete computed torque, PD+g and Slotine–Li on the
+robot they know (``model=``: the perturbed robot, or the nominal / exact one — an oracle in the
+suite, labelled so); the DNF on the robot its physical priors were fitted to
+(``"robot"``, ``robot.perturbed(fraction, seed)``), or on its rule model (``"rule"``: the
+priors, ``"rule+learned"``: priors + Ŵ; the only one with ``priors="rule"``). Its bandwidth
+ω_o = s_o · 0.5 / δ comes from the tuned table :data:`TUNED_ESTIMATES` (package data
+``nfdi/study/tuned_estimates.json``, written by :mod:`nfdi.bench.estimate_tuning`: the search
+on the tuning reference, seeds 100–101, 2¹⁶ counts/rev), keyed ``<controller>+obs``; s_o = 1
+where the arm was not searched. With the estimate the DNF's sector uses the margin
+``alpha_M_margin`` = :data:`DNF_ALPHA_MARGIN` (theory.md §9.2).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from importlib.resources import files
+from typing import Any
+
+from nfdi.errors import ConfigError
+
+__all__ = ["DNF_ALPHA_MARGIN", "ESTIMATES_FILE", "TUNED_ESTIMATES", "estimate_scale",
+           "estimating", "with_estimate"]
+
+#: The DNF's sector margin c (DNFGains.alpha_M_margin) when it runs the velocity estimate.
+DNF_ALPHA_MARGIN = 2.0
+#: Package data file of the tuned estimate bandwidths (the tuned-gains table's format).
+ESTIMATES_FILE = "tuned_estimates.json"
+_SETTINGS = (None, "scenario", "on")
+_DNF_MODELS = ("robot", "rule", "rule+learned")
+
+
+def _load() -> dict[str, dict[str, dict[str, Any]]]:
+    from nfdi.study import tuned_table
+
+    path = files("nfdi.study").joinpath(ESTIMATES_FILE)
+    return tuned_table.tuned_entries(tuned_table.load(str(path)))
+
+
+#: TUNED_ESTIMATES[arm]["<controller>+obs"] = {"scale": s_o, "score", "meets", "delta"}.
+TUNED_ESTIMATES: dict[str, dict[str, dict[str, Any]]] = _load()
+
+
+def estimate_scale(arm: str, controller: str) -> float:
+    """s_o of ``controller`` (a registry name, with or without ``+obs``) on the suite arm
+    ``arm`` from :data:`TUNED_ESTIMATES`; 1.0 where it was not searched."""
+    key = controller if controller.endswith("+obs") else f"{controller}+obs"
+    entry = TUNED_ESTIMATES.get(arm, {}).get(key)
+    return 1.0 if entry is None else float(entry["scale"])
+
+
+def estimating(setting: Any, scenario: Any) -> bool:
+    """Whether ``velocity_estimate=setting`` runs the estimate in ``scenario`` (module
+    docstring).
+
+    Raises:
+        ConfigError: a setting other than None, ``"scenario"``, ``"on"`` or a dict.
+    """
+    if isinstance(setting, Mapping):
+        return True
+    if setting not in _SETTINGS:
+        raise ConfigError(f"velocity_estimate must be one of None, 'scenario', 'on' or a dict "
+                          f"{{'scale' | 'bandwidth', 'model'}}; got {setting!r}")
+    if setting == "scenario":
+        encoder = getattr(scenario, "encoder", None)
+        return encoder is not None and encoder.velocity == "difference"
+    return setting == "on"
+
+
+def with_estimate(controller: Any, ctx: Any, setting: Any, model: Any) -> Any:
+    """``controller`` behind a :class:`~nfdi.control.velocity_estimate.VelocityEstimating`
+    on ``model`` (an OwnModel) when ``setting`` asks for it in ``ctx.scenario``; else itself.
+
+    Raises:
+        ConfigError: unknown keys in a dict setting.
+    """
+    from nfdi.control.velocity_estimate import (
+        VelocityEstimating,
+        VelocityObserver,
+        bandwidth_of_scale,
+    )
+    from nfdi.study.presets import arm_key
+
+    if not estimating(setting, ctx.scenario):
+        return controller
+    options = dict(setting) if isinstance(setting, Mapping) else {}
+    unknown = sorted(set(options) - {"scale", "bandwidth", "model"})
+    if unknown:
+        raise ConfigError(f"velocity_estimate takes the keys scale, bandwidth, model; got "
+                          f"{unknown}")
+    if "bandwidth" in options:
+        bandwidth = options["bandwidth"]
+    else:
+        scale = options.get("scale", estimate_scale(arm_key(ctx.arm.robot), ctx.name))
+        bandwidth = bandwidth_of_scale(scale, ctx.delta)
+    return VelocityEstimating(controller, VelocityObserver(model, bandwidth, ctx.delta))
+
+
+def dnf_estimate_model(ctx: Any, setting: Any, priors_kind: str, fraction: float | None,
+                       controller: Any) -> Any:
+    """The DNF's own model for the estimate: the robot its physical priors were fitted to, the
+    nominal robot for exact priors (an oracle), or its rule model (module docstring)."""
+    from nfdi.control.own_model import RobotModel, RuleModel
+
+    chosen = setting.get("model") if isinstance(setting, Mapping) else None
+    kind = chosen or ("rule" if priors_kind == "rule" else "robot")
+    if kind not in _DNF_MODELS:
+        raise ConfigError(f"the DNF's velocity_estimate model must be one of "
+                          f"{', '.join(_DNF_MODELS)}; got {kind!r}")
+    if kind != "robot":
+        return RuleModel(controller, learned=kind == "rule+learned")
+    if priors_kind == "rule":
+        raise ConfigError("the DNF with priors='rule' has no robot model (its priors are "
+                          "perturbed consequents): use velocity_estimate={'model': 'rule'}")
+    if priors_kind == "exact":
+        return RobotModel(ctx.arm.robot, "nominal (the plant's rigid-body model: an oracle)")
+    frac = ctx.arm.fraction if fraction is None else float(fraction)
+    seed = ctx.prior_seed
+    return RobotModel(ctx.arm.perturbed_robot(seed, frac),
+                      f"perturbed({frac:g}, {seed}): the robot of the physical priors")

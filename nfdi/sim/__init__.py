@@ -2,7 +2,8 @@
 
 ``simulate(plant, controller, scenario)`` lets the plant (a Robot with nfdi's RK4 over
 Pinocchio's ABA, or :class:`MuJoCoPlant`) integrate at a fine step, samples the controller
-every δ with zero-order hold, saturates, adds disturbances and payload changes, and returns a
+every δ with zero-order hold, saturates, adds disturbances and payload changes, senses the
+state (``Scenario.encoder``: :class:`Encoder`, :mod:`nfdi.sim.sensor`), and returns a
 :class:`Result`; ``result.metrics()`` turns it into numbers (a typed :class:`Metrics`,
 :mod:`nfdi.sim.metrics`) and ``result.plot()`` into a figure (:mod:`nfdi.viz`).
 ``simulate_many(plant, controllers, scenario)`` (:mod:`nfdi.sim.batch`) runs K controllers on
@@ -29,11 +30,13 @@ from nfdi.sim.reference import (
 from nfdi.sim.result import Result
 from nfdi.sim.run_metrics import Metrics
 from nfdi.sim.scenario import Disturbance, PayloadChange, Scenario, paper_experiment
+from nfdi.sim.sensor import Encoder
 from nfdi.sim.tabulated import TabulatedReference
 
 __all__ = [
     "CallableReference",
     "Disturbance",
+    "Encoder",
     "JointFriction",
     "Metrics",
     "MinimumJerkReference",

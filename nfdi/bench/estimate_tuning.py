@@ -26,12 +26,13 @@ from typing import Any
 
 from nfdi.bench import tuning
 from nfdi.errors import ConfigError, DivergenceError
+from nfdi.study.registry import is_seeded
 
 __all__ = ["ESTIMATED_CONTROLLERS", "TUNING_ENCODER", "tune_estimate_one", "tune_estimates"]
 
 #: The X+obs controllers whose estimate bandwidth the search tunes (the realistic ones).
 ESTIMATED_CONTROLLERS: tuple[str, ...] = ("dnf+obs", "ct-perturbed+obs", "dct-perturbed+obs",
-                                          "slotine-li+obs")
+                                          "pd-g+obs", "slotine-li+obs")
 #: The sensor of the search (Scenario.encoder): 2¹⁶ counts/rev, velocity by difference.
 TUNING_ENCODER: dict[str, Any] = {"counts_per_rev": 2.0**16, "velocity": "difference"}
 
@@ -45,7 +46,7 @@ def _wrapped(controller: str) -> str:
 def _candidate_runs(arm: Any, controller: str, scale: float) -> list[dict[str, Any]]:
     from nfdi.sim.closed_loop import simulate
 
-    seeded = _wrapped(controller) in tuning.SEEDED
+    seeded = is_seeded(controller)
     runs = []
     for seed in tuning.TUNING_SEEDS if seeded else (None,):
         scenario = tuning.tuning_scenario(arm, seed or 0).replace(encoder=TUNING_ENCODER)
@@ -63,7 +64,7 @@ def tune_estimate_one(arm_name: str, controller: str) -> dict[str, Any]:
     """The search for one (arm, X+obs): every candidate, the chosen s_o, provenance."""
     t0 = time.perf_counter()
     arm = tuning._tuning_arm(arm_name)
-    seeded = _wrapped(controller) in tuning.SEEDED
+    seeded = is_seeded(controller)
     table = [tuning._candidate_summary(s, _candidate_runs(arm, controller, s))
              for s in tuning.CANDIDATES]
     best = tuning.choose(table)

@@ -198,9 +198,12 @@ def _merged(name: str, arm: Any, overrides: dict[str, Any],
     effort = getattr(scenario, "effort_limit", None)
     merged = {**preset_keywords(name, arm, effort=effort), **entry.overrides}
     for key, value in overrides.items():  # a dict refines a preset object (e.g. DNFGains)
-        old = merged.get(key)
-        merged[key] = (old.replace(**value) if isinstance(value, dict)
-                       and hasattr(old, "replace") and not isinstance(old, str) else value)
+        old = merged.get(key)            # or a dict (velocity_estimate={"scale": ...})
+        if isinstance(value, dict) and isinstance(old, dict):
+            merged[key] = {**old, **value}
+        else:
+            merged[key] = (old.replace(**value) if isinstance(value, dict)
+                           and hasattr(old, "replace") and not isinstance(old, str) else value)
     return entry, merged
 
 
@@ -315,13 +318,17 @@ def _dnf(ctx: BuildContext, gains: Any = None, priors: str | None = None,
 
 
 def _estimated(ctx: BuildContext, ctrl: Any, setting: Any, robot: Any, label: str) -> Any:
-    """``ctrl`` with the velocity estimate on the robot it knows, when ``setting`` asks."""
+    """``ctrl`` with the velocity estimate on the robot it knows (or the one of
+    ``setting["model"]``, a :data:`MODEL_KINDS` name), when ``setting`` asks."""
     from nfdi.study.velocity_estimates import estimating, with_estimate
 
     if not estimating(setting, ctx.scenario):
         return ctrl
     from nfdi.control.own_model import RobotModel
 
+    kind = setting.get("model") if isinstance(setting, dict) else None
+    if kind is not None:
+        robot, label = ctx.known_robot(kind)
     oracle = " (the plant's rigid-body model: an oracle)" if label in ("exact", "nominal") else ""
     return with_estimate(ctrl, ctx, setting, RobotModel(robot, label + oracle))
 
@@ -411,7 +418,12 @@ register_alias("dnf+obs", "dnf", "dnf with the velocity estimate on its priors' 
 register_alias("dnf-raw", "dnf", "dnf without the velocity estimate (the measurement as given)",
                velocity_estimate=None)
 _GAINS_OF.update({"dnf+obs": "dnf", "dnf-raw": "dnf"})
-for _name in ("ct-perturbed", "dct-perturbed", "slotine-li", "ct-exact", "dct-exact", "pd-g"):
+for _name in ("ct-perturbed", "dct-perturbed", "slotine-li", "ct-exact", "dct-exact"):
     register_alias(f"{_name}+obs", _name, f"{_name} with the velocity estimate on its own robot",
                    velocity_estimate="on")
     _GAINS_OF[f"{_name}+obs"] = _name
+# PD+g compensates the nominal robot's gravity; its estimate runs on the perturbed robot (the
+# nominal one is the plant's rigid-body model in the suite: an oracle estimate)
+register_alias("pd-g+obs", "pd-g", "pd-g with the velocity estimate on the perturbed robot",
+               seeded=True, velocity_estimate={"model": "perturbed"})
+_GAINS_OF["pd-g+obs"] = "pd-g"

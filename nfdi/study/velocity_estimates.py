@@ -15,7 +15,8 @@ See docs/src/theory.md §9.3. A model-based factory of :mod:`nfdi.study.registry
 The estimate (:class:`~nfdi.control.velocity_estimate.VelocityObserver`) runs on the
 controller's own model: computed torque, discrete computed torque, PD+g and Slotine–Li on the
 robot they know (``model=``: the perturbed robot, or the nominal / exact one — an oracle in the
-suite, labelled so); the DNF on the robot its physical priors were fitted to
+suite, labelled so; ``{"model": "perturbed"}`` picks another, as ``pd-g+obs`` does); the DNF
+on the robot its physical priors were fitted to
 (``"robot"``, ``robot.perturbed(fraction, seed)``), or on its rule model (``"rule"``: the
 priors, ``"rule+learned"``: priors + Ŵ; the only one with ``priors="rule"``). Its bandwidth
 ω_o = s_o · 0.5 / δ comes from the tuned table :data:`TUNED_ESTIMATES` (package data
@@ -102,6 +103,7 @@ def with_estimate(controller: Any, ctx: Any, setting: Any, model: Any) -> Any:
     if unknown:
         raise ConfigError(f"velocity_estimate takes the keys scale, bandwidth, model; got "
                           f"{unknown}")
+    options.pop("model", None)  # the caller chose the model
     if "bandwidth" in options:
         bandwidth = options["bandwidth"]
     else:

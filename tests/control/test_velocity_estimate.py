@@ -176,5 +176,9 @@ def test_registry_dnf_estimates_only_when_told_its_encoder_differences(paper_arm
     ct = arm.controller("ct-perturbed+obs", seed=0, scenario=arm.scenario(1.0))
     assert isinstance(ct, VelocityEstimating)
     assert ct.observer.model.robot.fingerprint != arm.robot.fingerprint
+    pd = arm.controller("pd-g+obs", seed=2, scenario=arm.scenario(1.0),
+                        velocity_estimate={"scale": 2.0})  # a dict refines the alias's dict
+    assert pd.observer.model.robot.fingerprint == arm.perturbed_robot(2).fingerprint
+    assert pd.observer.bandwidth == pytest.approx(2.0 * 0.5 / arm.delta)
     with pytest.raises(ConfigError, match="velocity_estimate"):
         arm.controller("dnf", seed=0, velocity_estimate="always")

@@ -217,6 +217,21 @@ def _better(cells: dict, arm: str, scen: str, name: str) -> Any:
                                     else math.inf))
 
 
+def _all_cells(cells: dict, arms: list[str]) -> None:
+    """Every controller's score per arm and sensor (the after folder)."""
+    for sensor in ("2^16", "2^12"):
+        print(f"\n### every controller, {sensor} counts/rev (after)\n")
+        print("| arm | " + " | ".join(CONTROLLERS) + " |")
+        print("|---" * (1 + len(CONTROLLERS)) + "|")
+        for arm in arms:
+            row = [cells.get((arm, f"encoder-{sensor}", c)) for c in CONTROLLERS]
+            print(f"| {arm} | " + " | ".join("—" if c is None else (
+                f"{c.score.mean:.3g}" if not c.failed and c.score.mean is not None
+                else f"failed {c.failed}/{c.runs}") + ("" if c is None or c.max_saturation
+                                                       is None or c.max_saturation < 0.2
+                                                       else " (sat.)") for c in row) + " |")
+
+
 def report(args: argparse.Namespace) -> int:
     """Print the tables of the closing note (and --json)."""
     from nfdi.bench.leaderboard import compare
@@ -228,8 +243,8 @@ def report(args: argparse.Namespace) -> int:
         scen = f"encoder-{sensor}"
         print(f"\n### {sensor} counts/rev, velocity by difference (10 s, seeds 0–4)\n")
         print("| arm | DNF ideal sensor | DNF before | DNF after | after / ideal | PD+g | "
-              "DNF vs PD+g | best other non-oracle (better of X, X+obs) |")
-        print("|---|---|---|---|---:|---|:-:|---|")
+              "DNF vs PD+g | best other non-oracle (better of X, X+obs) | DNF vs it |")
+        print("|---|---|---|---|---:|---|:-:|---|:-:|")
         for arm in arms:
             ideal = after.get((arm, "encoder-ideal", "dnf"))
             b, a = before.get((arm, scen, "dnf")), after.get((arm, scen, "dnf"))
@@ -241,9 +256,11 @@ def report(args: argparse.Namespace) -> int:
             others = [c for c in others if c is not None and not c.failed]
             best = min(others, key=lambda c: c.score.mean) if others else None
             wtl = compare(a, pd) if a and pd else "—"
+            vs_best = compare(a, best) if a and best else "—"
             print(f"| {arm} | {_text(ideal)} | {_text(b)} | {_text(a)} | "
                   f"{'—' if ratio is None else f'{ratio:.2f}'} | {_text(pd)} | {wtl} | "
-                  f"{'—' if best is None else best.controller + ' ' + _text(best)} |")
+                  f"{'—' if best is None else best.controller + ' ' + _text(best)} | "
+                  f"{vs_best} |")
             out.setdefault(sensor, {})[arm] = {
                 "dnf_ideal": None if ideal is None else ideal.score.to_dict(),
                 "dnf_before": None if b is None else b.score.to_dict(),
@@ -251,7 +268,11 @@ def report(args: argparse.Namespace) -> int:
                 "dnf_after": None if a is None else a.score.to_dict(),
                 "dnf_after_failed": None if a is None else a.failed,
                 "ratio": ratio, "pd_g": None if pd is None else pd.score.to_dict(),
-                "vs_pd_g": wtl, "best_other": None if best is None else best.controller}
+                "vs_pd_g": wtl, "best_other": None if best is None else best.controller,
+                "best_other_score": None if best is None else best.score.to_dict(),
+                "vs_best_other": vs_best,
+                "cells": {c: _text(after.get((arm, scen, c))) for c in CONTROLLERS}}
+    _all_cells(after, arms)
     same = [k for k in after if k[1] == "encoder-ideal" and k in before
             and after[k].score.mean != before[k].score.mean]
     print(f"\nideal-sensor cells that differ between the folders: {same or 'none'}")

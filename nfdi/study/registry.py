@@ -293,8 +293,11 @@ def build_controller(name: str, arm: Any, *, seed: int | None = None, scenario: 
 def _dnf(ctx: BuildContext, gains: Any = None, priors: str | None = None,
          fraction: float | None = None, model: str | None = None,
          allow_uncertified: bool = False, velocity_estimate: Any = "scenario") -> Any:
-    """DNF (neuro-fuzzy dynamic inversion) on the arm's sector model; priors by name; with the
-    velocity estimate when told its encoder differences velocity (velocity_estimate=)."""
+    """DNF (neuro-fuzzy dynamic inversion) on the arm's sector model; priors by name.
+
+    With the velocity estimate (theory.md §9.3) when told its encoder differences the velocity
+    (``velocity_estimate="scenario"``, the default) or asked (``"on"``, a dict).
+    """
     from nfdi.control.dnf import DNFController
     from nfdi.control.gains import DNFGains
     from nfdi.study.velocity_estimates import (

@@ -87,6 +87,14 @@ def _wrapper_class() -> Any:
         def notify_saturation(self, saturated: bool) -> None:
             self.inner.notify_saturation(saturated)
 
+        def notify_applied(self, u: Any, saturated: bool) -> None:
+            # the inner controller's hook where it has one (a commit without it: the older one)
+            hook = getattr(self.inner, "notify_applied", None)
+            if hook is None:
+                self.inner.notify_saturation(saturated)
+            else:
+                hook(u, saturated)
+
         def diagnostics(self) -> dict[str, Any]:
             return self.inner.diagnostics()
 

@@ -2,11 +2,11 @@
 
     python benchmarks/encoder_ablation.py [--quick]
 
-Part 1 (docs/src/theory.md §9.2): UR5, δ = 5 ms, seed 0, 10 s, the suite's nominal scenario
+Part 1 (docs/src/theory.md §9.8): UR5, δ = 5 ms, seed 0, 10 s, the suite's nominal scenario
 (its test reference, 0.1 rad initial error, saturated), the DNF with its tuned gains, sensed by
 an encoder of 2¹⁶ counts/rev with the velocity differenced over δ (``Scenario.encoder``); one
 part of the law off at a time, the sector margin c (``alpha_M_margin``), the velocity
-estimate (theory.md §9.3, its bandwidth the tuned one), a 50 Hz low-pass on the differenced
+estimate (theory.md §9.9, its bandwidth the tuned one), a 50 Hz low-pass on the differenced
 velocity instead; the ideal sensor for reference. Score: the bench's (mean over joints of the
 RMS error after 1 s, rad), % of saturated steps after 1 s, mean torque total variation
 Σ_l |Δu_l| / δ (N·m/s).

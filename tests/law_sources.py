@@ -29,7 +29,7 @@ DATA = ROOT / "tests" / "data" / "law_sources.json"
 REFRESH = "python tests/law_sources.py --write"
 
 _BASELINE = ["nfdi/control/base.py", "nfdi/control/baselines/_params.py"]
-#: the velocity estimate any model-based law can run (docs/src/theory.md §9.3)
+#: the velocity estimate any model-based law can run (docs/src/theory.md §9.9)
 _ESTIMATE = ["nfdi/control/velocity_estimate.py", "nfdi/control/own_model.py",
              "nfdi/study/velocity_estimates.py"]
 #: law module → the source files (globs, from the repository root) its runs execute.

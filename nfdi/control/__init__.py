@@ -5,7 +5,7 @@
 - :mod:`nfdi.control.baselines` — the paper's DNN controller (Ge–Lee–Harris), computed
   torque, PD + gravity, Slotine–Li;
 - :mod:`nfdi.control.velocity_estimate` — a model-based velocity estimate in front of any
-  controller, on its own model (:mod:`nfdi.control.own_model`; docs/src/theory.md §9.3).
+  controller, on its own model (:mod:`nfdi.control.own_model`; docs/src/theory.md §9.9).
 """
 
 from nfdi.control.base import Controller

@@ -100,7 +100,7 @@ class DNFGains:
             default: α_M itself). Inside the sector u_n is the linear feedback
             −2 r_l g_l² / (c α_M (p + g_l)²) S_e, which with c = 1 puts the deflection of the
             lightest direction near −r_l (an alternation at the Nyquist frequency); c = 2 keeps
-            every deflection pole in [0, r] (docs/src/theory.md §9.2; what the velocity
+            every deflection pole in [0, r] (docs/src/theory.md §9.8; what the velocity
             estimate of :mod:`nfdi.control.velocity_estimate` runs with). η = ``"auto"`` is not
             affected.
         weight_bound: p of eq. (24) (bound of |w̃_ij|): the start value (adaptive) or the value

@@ -1,6 +1,6 @@
 """A controller's own model of the arm: the acceleration it expects from a torque.
 
-See docs/src/theory.md §9.3. A model-based controller knows the arm only through a model of
+See docs/src/theory.md §9.9. A model-based controller knows the arm only through a model of
 its own — never the plant. :class:`OwnModel` is that model as the velocity estimate
 (:mod:`nfdi.control.velocity_estimate`) and any state predictor use it:
 

@@ -1,6 +1,6 @@
 """A model-based velocity estimate for a controller whose encoders give positions only.
 
-See docs/src/theory.md §9.3 (an extension beyond the paper). With ``Scenario.encoder``'s
+See docs/src/theory.md §9.9 (an extension beyond the paper). With ``Scenario.encoder``'s
 differenced velocity (:mod:`nfdi.sim.sensor`) a controller sees q̇ late by half a period and
 quantization noise divided by δ. :class:`VelocityObserver` estimates q̇ instead from the
 measured positions q_m(k), the torque u(k−1) actually applied over the last period

@@ -191,7 +191,7 @@ class Scenario:
             ``robot.friction``) or a :class:`~nfdi.sim.friction.JointFriction`. Unknown to
             the controllers.
         encoder: what the joint sensors report (:mod:`nfdi.sim.sensor`, docs/src/theory.md
-            §9.1): ``None`` (the plant's q and q̇, the default) or an
+            §9.7): ``None`` (the plant's q and q̇, the default) or an
             :class:`~nfdi.sim.sensor.Encoder` (or its dict): positions quantized per joint and
             the velocity differenced from them over δ (0 at k = 0), before the noise and the
             delay. The score stays on the plant's true q.

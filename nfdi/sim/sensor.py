@@ -1,6 +1,6 @@
 """Encoder sensing: quantized joint positions and a velocity differenced from them.
 
-See docs/src/theory.md §9.1. ``Scenario.encoder`` (an :class:`Encoder`, or ``None`` for the
+See docs/src/theory.md §9.7. ``Scenario.encoder`` (an :class:`Encoder`, or ``None`` for the
 ideal sensor: the plant's q and q̇) describes what the joint sensors report. At every
 controller instant t_k = k δ, in this order:
 

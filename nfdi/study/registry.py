@@ -295,7 +295,7 @@ def _dnf(ctx: BuildContext, gains: Any = None, priors: str | None = None,
          allow_uncertified: bool = False, velocity_estimate: Any = "scenario") -> Any:
     """DNF (neuro-fuzzy dynamic inversion) on the arm's sector model; priors by name.
 
-    With the velocity estimate (theory.md §9.3) when told its encoder differences the velocity
+    With the velocity estimate (theory.md §9.9) when told its encoder differences the velocity
     (``velocity_estimate="scenario"``, the default) or asked (``"on"``, a dict).
     """
     from nfdi.control.dnf import DNFController
@@ -310,7 +310,7 @@ def _dnf(ctx: BuildContext, gains: Any = None, priors: str | None = None,
     kind = "exact" if model == "exact" else priors
     rules = ctx.arm.priors(kind, fraction=fraction, seed=ctx.prior_seed, delta=ctx.delta)
     estimate = estimating(velocity_estimate, ctx.scenario)
-    if estimate:  # theory.md §9.2: no deflection pole on the negative axis
+    if estimate:  # theory.md §9.8: no deflection pole on the negative axis
         gains = (DNFGains() if gains is None else gains).replace(alpha_M_margin=DNF_ALPHA_MARGIN)
     ctrl = DNFController(ctx.arm.model_at(ctx.delta), rules, gains, name=ctx.name,
                          allow_uncertified=bool(allow_uncertified))
@@ -415,7 +415,7 @@ register_alias("dct-perturbed", "dct", "dct with the perturbed model", model="pe
 register_alias("slotine-li-1ms", "slotine-li", "slotine-li at δ = 1 ms", delta=0.001)
 register_alias("pd", "pd-g", "pd-g with the perturbed robot's gravity (nfdi simulate's pd)",
                seeded=True, model="perturbed")
-# with the velocity estimate on the controller's own model (docs/src/theory.md §9.3)
+# with the velocity estimate on the controller's own model (docs/src/theory.md §9.9)
 register_alias("dnf+obs", "dnf", "dnf with the velocity estimate on its priors' robot",
                velocity_estimate="on")
 register_alias("dnf-raw", "dnf", "dnf without the velocity estimate (the measurement as given)",

@@ -1,6 +1,6 @@
 """The velocity estimate as the registry's controllers take it: ``velocity_estimate=``.
 
-See docs/src/theory.md §9.3. A model-based factory of :mod:`nfdi.study.registry` (``dnf``,
+See docs/src/theory.md §9.9. A model-based factory of :mod:`nfdi.study.registry` (``dnf``,
 ``ct``, ``dct``, ``pd-g``, ``slotine-li``) takes
 
 - ``velocity_estimate=None`` — the measurement as the sensor gives it (the baselines'
@@ -23,7 +23,7 @@ priors, ``"rule+learned"``: priors + Ŵ; the only one with ``priors="rule"``). I
 ``nfdi/study/tuned_estimates.json``, written by :mod:`nfdi.bench.estimate_tuning`: the search
 on the tuning reference, seeds 100–101, 2¹⁶ counts/rev), keyed ``<controller>+obs``; s_o = 1
 where the arm was not searched. With the estimate the DNF's sector uses the margin
-``alpha_M_margin`` = :data:`DNF_ALPHA_MARGIN` (theory.md §9.2).
+``alpha_M_margin`` = :data:`DNF_ALPHA_MARGIN` (theory.md §9.8).
 """
 
 from __future__ import annotations

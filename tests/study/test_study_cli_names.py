@@ -95,8 +95,9 @@ def test_seeds_are_integers(arm, seed):
 def test_a_wrong_scenario_keyword_lists_the_fields():
     """Scenario(noise=…) and arm.scenario(noise=…): the fields, the aliases, did you mean."""
     with pytest.raises(ConfigError, match=r"Scenario has no field 'noise' \(did you mean "
-                       r"sensor_noise\?\); its fields are: duration, .*record_every, "
-                       r"soft_start, effort_limit; aliases: delay_steps \(measurement_delay\)"):
+                       r"sensor_noise\?\); its fields are: duration, .*joint_friction, encoder, "
+                       r"seed, name, record_every, soft_start, effort_limit; aliases: "
+                       r"delay_steps \(measurement_delay\)"):
         nfdi.Scenario(duration=1.0, noise=0.1)
     with pytest.raises(ConfigError, match="needs the arm: ArmSetup"):
         nfdi.Scenario(duration=1.0, noise_q=0.1)

@@ -4,10 +4,11 @@ For each (arm, ``X+obs``) — a model-based controller with the velocity estimat
 :mod:`nfdi.control.velocity_estimate` on its own model — one 1-D search over the estimate's
 bandwidth scale s_o, ω_o = s_o · 0.5 / δ, at the :data:`~nfdi.bench.tuning.CANDIDATES` scales
 (the same 8 candidates as every gain search), with the controller's own tuned gains, on the
-tuning scenario of :mod:`nfdi.bench.tuning` (its reference, T = 3 s, seeds 100–101 for the
-seeded controllers) sensed by :data:`TUNING_ENCODER` (2¹⁶ counts per revolution, velocity by
-backward difference: the suite's ``encoder`` sensor). Score, admissibility and the choice
-are those of the gain search (:func:`~nfdi.bench.tuning.choose`). Never a test cell.
+tuning scenario of :mod:`nfdi.bench.tuning` (its reference, T = 3 s, the seeds
+:data:`~nfdi.bench.tuning.TUNING_SEEDS` for the seeded controllers; no raw-start runs) sensed
+by :data:`TUNING_ENCODER` (2¹⁶ counts per revolution, velocity by backward difference: the
+suite's ``encoder`` sensor). Score, admissibility and the choice are those of the gain search
+(:func:`~nfdi.bench.tuning.choose`). Never a test cell.
 
 ``nfdi bench --retune --controllers dnf+obs ct-perturbed+obs ...`` runs it and writes
 ``OUT/tuned_estimates.json`` (``--write-package-data``: also the package's

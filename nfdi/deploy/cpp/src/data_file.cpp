@@ -16,14 +16,15 @@ namespace {
 const char* kFormat = "nfdi.deploy.dnf";
 
 // Every DNFGains field of the law this library implements (nfdi.control.gains.DNFGains at
-// LAW_VERSION 3). A field the file has and this list lacks is a choice added to the Python
-// law later: refused by name, never ignored.
+// LAW_VERSION 4: alpha_M_margin c arrives already applied, in resolved.alpha_M = c α_M). A
+// field the file has and this list lacks is a choice added to the Python law later: refused
+// by name, never ignored.
 const std::set<std::string> kGainFields = {
     "lam", "r0", "r", "eta", "eta_scale", "sigma", "alpha_M", "weight_bound",
     "weight_bound_min", "weight_bound_max", "vsc_gain", "vsc_gain_min", "vsc_gain_max",
     "alpha0", "vsc_adaptation", "sector_denominator", "learning_law", "learning_regressor",
     "anti_windup", "after_clip", "use_un", "a", "theta_source", "weight_init",
-    "weight_init_scale", "seed", "delta"};
+    "weight_init_scale", "seed", "delta", "alpha_M_margin"};
 const std::set<std::string> kTopFields = {
     "format", "format_version", "law_version", "written_by", "robot", "delta", "gains",
     "resolved", "model", "priors", "weights", "velocity_estimate", "predictor"};

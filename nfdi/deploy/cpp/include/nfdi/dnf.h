@@ -70,7 +70,7 @@ typedef enum nfdi_status {
 
 /* The version of the law this library implements (nfdi.control.dnf.LAW_VERSION) and of the
  * data file format it reads. nfdi_dnf_create refuses a data file of another law version. */
-#define NFDI_DNF_LAW_VERSION 3
+#define NFDI_DNF_LAW_VERSION 4
 #define NFDI_DNF_FORMAT_VERSION 1
 
 typedef struct nfdi_dnf nfdi_dnf;

@@ -88,3 +88,9 @@ extra_javascript:
   - assets/katex/katex.min.js
   - assets/katex/contrib/auto-render.min.js
   - javascripts/katex.js
+
+# A link to a missing page or heading anchor fails the --strict build (mkdocs' default for
+# anchors is "info", which let a renamed theory.md heading leave a dead link).
+validation:
+  links:
+    anchors: warn

@@ -7,8 +7,9 @@
 - stresses mapped onto :class:`~nfdi.sim.scenario.Scenario` fields, each flag named as its
   field (docs/src/cli.md, "Scenario field ↔ CLI flag", and the convention there):
   ``--sensor-noise S[,S…]`` with its shorthands ``--noise-q S`` and ``--noise-v S``
-  (sensor_noise, rad and rad/s), ``--measurement-delay K`` (alias ``--delay-steps``; in
-  control periods), ``--payload KG[@T]`` (payload_changes: a point mass on the end-effector
+  (sensor_noise, rad and rad/s), ``--measurement-latency L`` (alias ``--latency``; in s, a
+  multiple of the plant step) or ``--measurement-delay K`` (alias ``--delay-steps``; in
+  control periods, L = K δ), ``--payload KG[@T]`` (payload_changes: a point mass on the end-effector
   frame from T s, default 0), ``--joint-friction [urdf|VISCOUS,COULOMB]`` (joint friction in
   the plant: the URDF's ``<dynamics>`` damping and friction, also when given bare, or values
   for every joint) and ``--record-every K``. The shorthands are those Python takes too
@@ -65,9 +66,13 @@ def add_stress_arguments(p: argparse.ArgumentParser) -> None:
                    help="std of white noise on the measured positions [rad]")
     g.add_argument("--noise-v", type=nonnegative_float, default=0.0, metavar="S",
                    help="std of white noise on the measured velocities [rad/s]")
+    g.add_argument("--measurement-latency", "--latency", dest="measurement_latency",
+                   type=nonnegative_float, default=None, metavar="L",
+                   help="the controller sees the plant state of L s ago (a multiple of the "
+                   "plant step; shorter than a control period allowed)")
     g.add_argument("--measurement-delay", "--delay-steps", dest="measurement_delay",
                    type=nonnegative_int, default=0, metavar="K",
-                   help="the controller sees the measurement K control periods old")
+                   help="the latency in control periods: L = K δ")
     g.add_argument("--payload", default=None, metavar="KG[@T]",
                    help="point mass KG on the end-effector frame from T s (default 0)")
     g.add_argument("--record-every", type=positive_int, default=1, metavar="K",
@@ -174,6 +179,7 @@ def scenario_fields(args: argparse.Namespace, robot: Any) -> dict[str, Any]:
 
     given = {"sensor_noise": args.sensor_noise, "noise_q": args.noise_q or None,
              "noise_v": args.noise_v or None, "measurement_delay": args.measurement_delay or None,
+             "measurement_latency": args.measurement_latency,
              "payload": parse_payload(args.payload), "joint_friction": args.joint_friction,
              "record_every": args.record_every if args.record_every != 1 else None,
              "soft_start": args.soft_start,
@@ -218,6 +224,7 @@ def stress_record(args: argparse.Namespace, robot: Any) -> dict[str, Any]:
     payload = parse_payload(args.payload)
     return {
         "sensor_noise": args.sensor_noise, "noise_q": args.noise_q, "noise_v": args.noise_v,
+        "measurement_latency": args.measurement_latency,
         "measurement_delay": args.measurement_delay, "record_every": args.record_every,
         "payload": None if payload is None else {
             "mass": payload[0], "time": payload[1], "link": robot.end_effector_frame,

@@ -4,7 +4,7 @@ nfdi.sim).
 ``simulate_many(plant, controllers, scenario)`` runs the loop of :mod:`nfdi.sim.closed_loop`
 for K controllers on one plant and one scenario at once. Each run keeps its own state of that
 loop — reference, sensor noise (each run's stream seeded by ``scenario.seed``, as in
-``simulate``), measurement delay, the timed controller step and its checks, saturation, the
+``simulate``), measurement latency, the timed controller step and its checks, saturation, the
 record, the divergence test and the :class:`~nfdi.sim.result.Result` — built and stepped by the
 same code as ``simulate`` (``nfdi.sim.closed_loop.prepare_run`` and the steps of its run).
 What is batched is the plant: nfdi's RK4 (:func:`nfdi.sim.pinocchio_plant.rk4`) written once
@@ -22,11 +22,12 @@ bit for bit.
 
 What batches exactly: disturbances and payload changes (the scenario is common to the K
 runs, so the plant's model switches at the same plant step for all of them: one ModelPool
-per plant of the schedule), saturation, sensor noise, measurement delay, ``record_every``,
-``diagnostics="full"``. What is refused with a :class:`~nfdi.errors.ConfigError` naming the
-feature (run ``simulate`` once per run instead): a plant other than nfdi's Pinocchio plant
-(MuJoCo, or any other :mod:`nfdi.sim.plant`) and joint friction that applies
-(``Scenario.joint_friction``: its implicit friction step is a per-run convex problem).
+per plant of the schedule), saturation, sensor noise, measurement latency (sub-period too),
+``record_every``, ``diagnostics="full"``. What is refused with a
+:class:`~nfdi.errors.ConfigError` naming the feature (run ``simulate`` once per run instead):
+a plant other than nfdi's Pinocchio plant (MuJoCo, or any other :mod:`nfdi.sim.plant`) and
+joint friction that applies (``Scenario.joint_friction``: its implicit friction step is a
+per-run convex problem).
 
 A run that diverges stops there — its entry is the partial Result of ``simulate``'s
 DivergenceError, ``meta["status"] == "diverged"`` with ``meta["divergence"]`` — and the
@@ -311,8 +312,11 @@ class _Batch:
         runs = self.runs
         for i in self.active:  # each run records its τ_dist; the schedule is common
             segments = runs[i].segments(k)
-        for m, tau_d, robot in segments:
+        for m, tau_d, robot, sample in segments:
             Q, V = self.plant.advance(Q, V, U + tau_d if tau_d is not None else U, m, robot)
+            if sample:  # the sub-period latency's measurement (Scenario.measurement_latency)
+                for row, i in enumerate(self.active):
+                    runs[i].sample(Q[row], V[row])
         return Q, V
 
     def _end_period(self, k: int, Q: np.ndarray, V: np.ndarray) -> np.ndarray:

@@ -4,10 +4,13 @@ See docs/src/architecture.md, nfdi.sim.
 
 At every controller instant t_k = k δ (k = 0..K−1):
 
-1. measure y(k) = s(x(k)) + noise (seeded; ``Scenario.sensor_noise``), s the sensor
+1. measure y = s(x) + noise (seeded; ``Scenario.sensor_noise``), s the sensor
    (:mod:`nfdi.sim.sensor`: the identity, or with ``Scenario.encoder`` the quantized positions
-   and their differenced velocity, which never hands over the plant's q̇); the controller sees
-   y(k), or y(max(k − d, 0)) with ``measurement_delay`` = d periods;
+   and their differenced velocity, which never hands over the plant's q̇): with
+   ``Scenario.measurement_latency`` L = d δ + j h (h the plant step, 0 ≤ j < δ / h) the
+   controller sees the measurement of x(t_k − L) — taken at the end of the plant step that
+   reaches t_k − L, so a latency shorter than δ samples the plant inside a period — and
+   y(0) while t_k < L (L = 0: y(k) of x(k));
 2. u_c = controller.step(k, y, x_d(k), x_d(k+1), q̈_d(k)), timed with ``time.perf_counter``
    (with ``Scenario.soft_start`` = T_s > 0 the reference handed over is the blend
    x_r = x_d + ε of :mod:`nfdi.sim.soft_start`, from the measured y(0), for t < T_s);
@@ -247,8 +250,10 @@ class _Run(Recording):
                 for k in range(K):
                     u = self.command(k)
                     q, v = self.q_now, self.v_now
-                    for m, tau_d, robot in self.segments(k):
+                    for m, tau_d, robot, sample in self.segments(k):
                         q, v = plant.advance(u + tau_d if tau_d is not None else u, m, robot)
+                        if sample:
+                            self.sample(q, v)
                     self.end_period(k, q, v)
                     if bar is not None:
                         bar.update(1)
@@ -275,17 +280,25 @@ class _Run(Recording):
         self.sensor = (None if sc.encoder is None
                        else EncoderSensor(sc.encoder, self.robot, sc.delta))
         self.seg = 0  # the schedule segment of the current plant step
+        periods, sub = sc.latency_steps  # L = d δ + j h
+        self.delay_periods = periods  # the controller sees the measurement d instants old
+        self.sample_step = sc.substeps - sub if sub else None  # plant step of the sample
+        self.sampled: np.ndarray | None = None  # the last measurement inside a period
         return x0
 
-    def measure(self) -> np.ndarray:
-        """y(k) = s(x(k)) + noise (once per instant: the sensor differences in order)."""
-        if self.sensor is None:
-            y = np.concatenate([self.q_now, self.v_now])
-        else:
-            y = np.concatenate(self.sensor.read(self.q_now, self.v_now))
+    def measure(self, q: np.ndarray | None = None, v: np.ndarray | None = None) -> np.ndarray:
+        """y = s(x) + noise, of the state now (or of the state (q, v) given); once per instant:
+        the sensor differences in order."""
+        q = self.q_now if q is None else q
+        v = self.v_now if v is None else v
+        y = np.concatenate([q, v] if self.sensor is None else self.sensor.read(q, v))
         if self.noisy:
             y += self.noise * self.rng.standard_normal(2 * self.n)
         return y
+
+    def sample(self, q: np.ndarray, v: np.ndarray) -> None:
+        """Measure the plant state (q, v) inside a period: at t_k+1 − j h (sub-period latency)."""
+        self.sampled = self.measure(q, v)
 
     def start_controller(self) -> None:
         """Measure y(0), start the soft start's blend from it, reset the controller at it."""
@@ -295,14 +308,17 @@ class _Run(Recording):
             self.soft = SoftStart(self.scenario.soft_start, self.y0, self.xd0)
             xr0 = self.y0.copy()  # x_r(0) = y(0)
         self.controller.reset(self.y0.copy(), xr0)
-        self.history = collections.deque(maxlen=self.scenario.measurement_delay + 1)
+        self.history = collections.deque(maxlen=self.delay_periods + 1)
 
     def command(self, k: int) -> np.ndarray:
         """Steps 1–3 at t_k: measure, the timed controller step, its checks, saturation, the
         record of step k; returns the actuator torque u(k)."""
         ctrl, n = self.controller, self.n
-        y = self.measure() if k else self.y0
-        self.history.append(y)  # y(k − d..k)
+        if k == 0:
+            y = self.y0
+        else:  # x(t_k), or x(t_k − j h) sampled in the last period
+            y = self.measure() if self.sample_step is None else self.sampled
+        self.history.append(y)  # the measurements of t_k − L .. t_k − j h
         seen = self.history[0]
         t0 = time.perf_counter()
         xd_k, xd_k1, qdd_k = self._reference_at(k)
@@ -327,20 +343,26 @@ class _Run(Recording):
         self._record_step(k, u, seen)
         return u
 
-    def segments(self, k: int) -> list[tuple[int, np.ndarray | None, Any]]:
-        """Step 4's zero-order hold over period k: [(plant steps m, τ_dist or None, robot)],
-        [kS, (k+1)S) split at the schedule's events; records τ_dist's mean over the period."""
+    def segments(self, k: int) -> list[tuple[int, np.ndarray | None, Any, bool]]:
+        """Step 4's zero-order hold over period k: [(plant steps m, τ_dist or None, robot,
+        sample)], [kS, (k+1)S) split at the schedule's events and at the sub-period latency's
+        sample (``sample``: measure the state at the segment's end); records τ_dist's mean
+        over the period."""
         S = self.scenario.substeps
         j, j_end, schedule = k * S, (k + 1) * S, self.schedule
+        at = None if self.sample_step is None else k * S + self.sample_step
         dist, out = self._dist_row(k), []
         while j < j_end:
             while schedule[self.seg][1] <= j:
                 self.seg += 1
             _, s_end, tau_d, robot = schedule[self.seg]
-            m = min(s_end, j_end) - j
+            end = min(s_end, j_end)
+            if at is not None and j < at < end:
+                end = at
+            m = end - j
             if tau_d is not None:
                 dist += tau_d * (m / S)
-            out.append((m, tau_d, robot))
+            out.append((m, tau_d, robot, end == at))
             j += m
         return out
 

@@ -182,9 +182,12 @@ class Scenario:
         saturate: clip the commanded torque at the plant's effort limits.
         sensor_noise: standard deviation of white Gaussian noise on the measured x (a scalar
             or one value per state entry, 2n); seeded by ``seed``.
-        measurement_delay: d ≥ 0, in control periods: the controller at step k sees the
-            measurement of step max(k − d, 0). ``True`` means 1, ``False`` 0 (files written
-            when this was a switch load as such).
+        measurement_latency: L ≥ 0 (s), a multiple of ``plant_step``: the controller at
+            t_k sees the measurement of the plant state at t_k − L (on the plant grid: a
+            latency shorter than δ is allowed), and y(0) while t_k < L. Keywords in control
+            periods set it too: ``measurement_delay=d`` (alias ``delay_steps``) is L = d δ
+            (``True`` is 1; files written with ``measurement_delay`` load as such), and
+            :attr:`measurement_delay` reads L / δ.
         joint_friction: joint friction of the plant, τ_f = −B q̇ − F_c ∂|q̇|
             (:mod:`nfdi.sim.friction`): ``None`` (none), ``"urdf"`` (B and F_c from the
             plant's URDF ``<dynamics damping friction>``: ``robot.damping``,
@@ -194,7 +197,7 @@ class Scenario:
             §9.7): ``None`` (the plant's q and q̇, the default) or an
             :class:`~nfdi.sim.sensor.Encoder` (or its dict): positions quantized per joint and
             the velocity differenced from them over δ (0 at k = 0), before the noise and the
-            delay. The score stays on the plant's true q.
+            latency. The score stays on the plant's true q.
         seed: seed of the sensor noise (and recorded in the Result).
         name: label.
         record_every: k ≥ 1: the Result keeps every k-th controller step (and the last
@@ -219,9 +222,9 @@ class Scenario:
     payload_changes: tuple[PayloadChange, ...] = ()
     saturate: bool = True
     sensor_noise: float | tuple[float, ...] = 0.0
-    measurement_delay: int = 0
+    measurement_latency: float = 0.0  # L (s)
     joint_friction: str | JointFriction | None = None
-    # -- sensing (nfdi.sim.sensor): quantize → difference → noise → delay
+    # -- sensing (nfdi.sim.sensor): quantize → difference → noise → latency
     encoder: Encoder | None = None
     seed: int = 0
     name: str = ""
@@ -298,13 +301,7 @@ class Scenario:
             self, "sensor_noise", float(noise) if noise.ndim == 0 else tuple(noise.tolist())
         )
         object.__setattr__(self, "seed", check_seed(self.seed))
-        delay = self.measurement_delay
-        if isinstance(delay, (bool, np.bool_)):
-            delay = int(delay)
-        if not isinstance(delay, (int, np.integer)) or delay < 0:
-            raise ConfigError(f"measurement_delay must be an integer ≥ 0 (control periods), "
-                              f"got {self.measurement_delay!r}")
-        object.__setattr__(self, "measurement_delay", int(delay))
+        self._check_latency()
         every = self.record_every
         if isinstance(every, (bool, np.bool_)) or not isinstance(every, (int, np.integer)) \
                 or every < 1:
@@ -323,6 +320,33 @@ class Scenario:
         n = self.reference.n
         if n is not None:
             self.check_size(n)
+
+    def _check_latency(self) -> None:
+        """measurement_latency: a finite L ≥ 0 (s), a multiple of plant_step."""
+        latency = _number("scenario", "measurement_latency (L, s)", self.measurement_latency)
+        if not (math.isfinite(latency) and latency >= 0):
+            raise ConfigError(f"measurement_latency (L) must be a finite number of seconds ≥ 0, "
+                              f"got {self.measurement_latency!r}")
+        steps = latency / self.plant_step
+        if abs(steps - round(steps)) > GRID_TOL * max(1.0, steps):
+            raise ConfigError(
+                f"measurement_latency = {latency:g} s must be a multiple of plant_step = "
+                f"{self.plant_step:g} s (the measurement is a plant state; nearest: "
+                f"{round(steps) * self.plant_step:.6g} s)")
+        object.__setattr__(self, "measurement_latency", latency)
+
+    @property
+    def measurement_delay(self) -> int | float:
+        """L / δ, the latency in control periods (an int when L is a whole number of them)."""
+        periods = self.measurement_latency / self.delta
+        whole = round(periods)
+        return whole if abs(periods - whole) <= GRID_TOL * max(1.0, periods) else periods
+
+    @property
+    def latency_steps(self) -> tuple[int, int]:
+        """(d, j): L = d δ + j h with 0 ≤ j < δ / h (h the plant step)."""
+        steps = round(self.measurement_latency / self.plant_step)
+        return divmod(steps, self.substeps)
 
     def _check_start_and_limits(self) -> None:
         """soft_start: a finite T_s ≥ 0; effort_limit: None or positive values (inf allowed)."""
@@ -405,7 +429,8 @@ class Scenario:
 
     def replace(self, **changes: Any) -> Scenario:
         """A copy with some fields changed (validated again; aliases as in ``Scenario``)."""
-        return dataclasses.replace(self, **checked_keywords(Scenario, changes))
+        return dataclasses.replace(self, **checked_keywords(
+            Scenario, changes, delta=changes.get("delta", self.delta)))
 
     def to_dict(self) -> dict[str, Any]:
         """JSON description (the reference through its own ``to_dict``)."""
@@ -423,7 +448,8 @@ class Scenario:
                 if isinstance(self.sensor_noise, tuple)
                 else self.sensor_noise
             ),
-            "measurement_delay": self.measurement_delay,
+            "measurement_latency": self.measurement_latency,
+            "measurement_delay": self.measurement_delay,  # L / δ, for readers of the file
             "joint_friction": (self.joint_friction.to_dict()
                                if isinstance(self.joint_friction, JointFriction)
                                else self.joint_friction),
@@ -456,6 +482,8 @@ class Scenario:
         # files written before joint friction models: a bool and the tanh model's ε
         data["joint_friction"] = friction_from_dict(data.get("joint_friction"))
         data.pop("friction_smoothing", None)
+        if "measurement_latency" in data:  # measurement_delay is L / δ, written for readers
+            data.pop("measurement_delay", None)
         return cls(**data)
 
 

@@ -15,8 +15,9 @@ controller instant t_k = k δ, in this order:
    v_f(k) = v_f(k−1) + β (v_m(k) − v_f(k−1)), β = 1 − exp(−2π f_c δ), v_f(0) = 0;
    ``velocity="measured"`` reports the plant's q̇ (a tachometer);
 3. **noise**: ``Scenario.sensor_noise`` is added to [q_m; v_m] (:mod:`nfdi.sim.closed_loop`);
-4. **latency**: the controller sees that measurement ``Scenario.measurement_delay`` periods
-   late.
+4. **latency**: the controller sees that measurement ``Scenario.measurement_latency`` L late
+   (:mod:`nfdi.sim.closed_loop`; a latency shorter than δ reads the plant inside the period,
+   still once per period).
 
 The score of a run stays on the plant's true q (the Result records the plant's state); only
 the controller sees the sensor.

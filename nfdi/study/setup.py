@@ -388,8 +388,9 @@ class ArmSetup:
             experiment: 1 or 2 for the paper's experiment (two-link arm only; ``duration``
                 shorter than 60 s drops the disturbances past it).
             **fields: any other Scenario field (``saturate``, ``sensor_noise``, ...), by its
-                name or the command line's (docs/src/cli.md: ``delay_steps``, and the
-                shorthands ``noise_q``, ``noise_v``, ``payload``).
+                name or the command line's (docs/src/cli.md: ``latency``, ``delay_steps`` — in
+                periods of this arm's δ —, and the shorthands ``noise_q``, ``noise_v``,
+                ``payload``).
 
         Raises:
             ConfigError: a keyword that is no Scenario field (the message lists them), or a
@@ -400,7 +401,7 @@ class ArmSetup:
         from nfdi.study.shorthands import expand_shorthands
 
         accepted = (*ARM_SHORTHANDS, *(("payload_switch_time",) if experiment else ()))
-        fields = checked_keywords(Scenario, fields, accepted=accepted)
+        fields = checked_keywords(Scenario, fields, accepted=accepted, delta=self.delta)
         fields = expand_shorthands(fields, self.robot)
         if experiment is not None:
             return self.checked(self._paper_scenario(experiment, duration, fields))

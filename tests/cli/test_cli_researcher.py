@@ -41,6 +41,7 @@ def test_stresses_reach_the_scenario_and_metrics(tmp_path, two_link):
     assert rc == 0
     sc = Result.load(out / "result.npz").meta["scenario"]
     assert sc["sensor_noise"] == [0.001, 0.001, 0.01, 0.01] and sc["measurement_delay"] == 2
+    assert sc["measurement_latency"] == 0.04  # 2 δ at the two-link arm's δ = 20 ms
     assert sc["payload_changes"][0]["point_mass"] == 1.5 and sc["reference"]["kind"] == "minjerk"
     metrics = json.loads((out / "metrics.json").read_text())
     assert metrics["stresses"]["payload"]["time"] == 0.4

@@ -10,14 +10,15 @@ from pathlib import Path
 import pytest
 
 from nfdi.sim.scenario import Scenario
-from nfdi.sim.scenario_keywords import ARM_SHORTHANDS, FIELD_ALIASES
+from nfdi.sim.scenario_keywords import ARM_SHORTHANDS, FIELD_ALIASES, PERIOD_ALIASES
 
 CLI_PAGE = Path(__file__).resolve().parents[2] / "docs" / "src" / "cli.md"
 FLAG = re.compile(r"--[a-z][a-z-]*")
 CODE = re.compile(r"`([^`]+)`")
 
 #: a value for each alias, to check that Python takes it (a new alias adds one here)
-ALIAS_VALUES = {"delay_steps": 2, "noise_q": 1e-3, "noise_v": 1e-2, "payload": 1.5}
+ALIAS_VALUES = {"latency": 0.004, "measurement_delay": 1, "delay_steps": 2, "noise_q": 1e-3,
+                "noise_v": 1e-2, "payload": 1.5}
 
 
 def tables() -> tuple[list[list[str]], list[list[str]]]:
@@ -109,8 +110,10 @@ def test_aliases_are_the_codes_and_python_takes_them(two_link):
 
 @pytest.mark.parametrize("alias", sorted(FIELD_ALIASES))
 def test_scenario_itself_takes_the_aliases_that_need_no_arm(alias):
-    """Scenario(..., delay_steps=2) is Scenario(..., measurement_delay=2)."""
+    """Scenario(..., latency=0.004) is Scenario(..., measurement_latency=0.004), and
+    Scenario(..., delay_steps=2) is measurement_latency = 2 δ (a period alias)."""
     value = ALIAS_VALUES[alias]
     field = FIELD_ALIASES[alias]
-    assert getattr(Scenario(duration=1.0, **{alias: value}), field) == value
-    assert getattr(Scenario(duration=1.0).replace(**{alias: value}), field) == value
+    want = value * 0.02 if alias in PERIOD_ALIASES else value  # δ = 0.02 s, the default
+    assert getattr(Scenario(duration=1.0, **{alias: value}), field) == want
+    assert getattr(Scenario(duration=1.0).replace(**{alias: value}), field) == want

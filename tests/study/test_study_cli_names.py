@@ -95,15 +95,16 @@ def test_seeds_are_integers(arm, seed):
 def test_a_wrong_scenario_keyword_lists_the_fields():
     """Scenario(noise=…) and arm.scenario(noise=…): the fields, the aliases, did you mean."""
     with pytest.raises(ConfigError, match=r"Scenario has no field 'noise' \(did you mean "
-                       r"sensor_noise\?\); its fields are: duration, .*joint_friction, encoder, "
-                       r"seed, name, record_every, soft_start, effort_limit; aliases: "
-                       r"delay_steps \(measurement_delay\)"):
+                       r"sensor_noise\?\); its fields are: duration, .*measurement_latency, "
+                       r"joint_friction, encoder, seed, name, record_every, soft_start, "
+                       r"effort_limit; aliases: latency \(measurement_latency\), "
+                       r"measurement_delay \(measurement_latency in control periods\)"):
         nfdi.Scenario(duration=1.0, noise=0.1)
     with pytest.raises(ConfigError, match="needs the arm: ArmSetup"):
         nfdi.Scenario(duration=1.0, noise_q=0.1)
     with pytest.raises(ConfigError, match=r"no field 'noise_qq' \(did you mean noise_q"):
         ArmSetup("two_link").scenario(1.0, noise_qq=0.1)
-    with pytest.raises(ConfigError, match="measurement_delay is given twice"):
+    with pytest.raises(ConfigError, match="measurement_latency is given twice"):
         nfdi.Scenario(duration=1.0, delay_steps=1, measurement_delay=2)
 
 

@@ -31,7 +31,7 @@ REFRESH = "python tests/law_sources.py --write"
 _BASELINE = ["nfdi/control/base.py", "nfdi/control/baselines/_params.py"]
 #: the velocity estimate any model-based law can run (docs/src/theory.md §9.9)
 _ESTIMATE = ["nfdi/control/velocity_estimate.py", "nfdi/control/own_model.py",
-             "nfdi/study/velocity_estimates.py"]
+             "nfdi/study/velocity_estimates.py", "nfdi/study/own_models.py"]
 #: law module → the source files (globs, from the repository root) its runs execute.
 LAWS: dict[str, list[str]] = {
     # the DNF: its modules, the nominal model's fast dynamics its premises evaluate, the

@@ -108,7 +108,8 @@ class _Entry:
 
 
 _REGISTRY: dict[str, _Entry] = {}
-#: Aliases that take the gain presets of another name (``ct-exact+obs``: ``ct-exact``'s).
+#: Aliases that take the gain presets of another name (``ct-exact+obs``, ``ct-exact+pred``:
+#: ``ct-exact``'s).
 _GAINS_OF: dict[str, str] = {}
 
 
@@ -292,48 +293,52 @@ def build_controller(name: str, arm: Any, *, seed: int | None = None, scenario: 
 @register_controller("dnf", seeded=True, presets=True, law_module="nfdi.control.dnf")
 def _dnf(ctx: BuildContext, gains: Any = None, priors: str | None = None,
          fraction: float | None = None, model: str | None = None,
-         allow_uncertified: bool = False, velocity_estimate: Any = "scenario") -> Any:
+         allow_uncertified: bool = False, velocity_estimate: Any = "scenario",
+         latency: Any = 0, latency_model: str | None = None) -> Any:
     """DNF (neuro-fuzzy dynamic inversion) on the arm's sector model; priors by name.
 
     With the velocity estimate (theory.md §9.9) when told its encoder differences the velocity
-    (``velocity_estimate="scenario"``, the default) or asked (``"on"``, a dict).
+    (``velocity_estimate="scenario"``, the default) or asked (``"on"``, a dict); told a latency
+    (``latency=``, theory.md §9.10) it runs the state predictor on its own model
+    (``latency_model=``: :mod:`nfdi.study.predictors`). With both, the estimate is outermost.
     """
     from nfdi.control.dnf import DNFController
-    from nfdi.control.gains import DNFGains
-    from nfdi.study.velocity_estimates import (
-        DNF_ALPHA_MARGIN,
-        dnf_estimate_model,
-        estimating,
-        with_estimate,
-    )
+    from nfdi.study.own_models import dnf_margin_gains
+    from nfdi.study.predictors import dnf_prediction_model, told_latency, with_predictor
+    from nfdi.study.velocity_estimates import dnf_estimate_model, estimating, with_estimate
 
     kind = "exact" if model == "exact" else priors
     rules = ctx.arm.priors(kind, fraction=fraction, seed=ctx.prior_seed, delta=ctx.delta)
     estimate = estimating(velocity_estimate, ctx.scenario)
-    if estimate:  # theory.md §9.8: no deflection pole on the negative axis
-        gains = (DNFGains() if gains is None else gains).replace(alpha_M_margin=DNF_ALPHA_MARGIN)
+    if estimate or told_latency(latency, ctx.scenario) > 0:  # theory.md §9.8, §9.10
+        gains = dnf_margin_gains(gains)
     ctrl = DNFController(ctx.arm.model_at(ctx.delta), rules, gains, name=ctx.name,
                          allow_uncertified=bool(allow_uncertified))
+    priors_kind = kind or ctx.arm.prior_kind
+    predicting = with_predictor(ctrl, ctx, latency, lambda: dnf_prediction_model(
+        ctx, latency_model, priors_kind, fraction, ctrl))
     if not estimate:
-        return ctrl
-    own = dnf_estimate_model(ctx, velocity_estimate, kind or ctx.arm.prior_kind, fraction, ctrl)
-    return with_estimate(ctrl, ctx, velocity_estimate, own)
+        return predicting
+    own = dnf_estimate_model(ctx, velocity_estimate, priors_kind, fraction, ctrl)
+    return with_estimate(predicting, ctx, velocity_estimate, own)
 
 
-def _estimated(ctx: BuildContext, ctrl: Any, setting: Any, robot: Any, label: str) -> Any:
-    """``ctrl`` with the velocity estimate on the robot it knows (or the one of
-    ``setting["model"]``, a :data:`MODEL_KINDS` name), when ``setting`` asks."""
+def _extended(ctx: BuildContext, ctrl: Any, velocity_estimate: Any, latency: Any,
+              latency_model: str | None, robot: Any, label: str) -> Any:
+    """``ctrl`` behind the latency predictor (``latency=``) and, outermost, the velocity
+    estimate (``velocity_estimate=``), each when asked, each on the robot it knows or the
+    :data:`MODEL_KINDS` robot its option names (``latency_model=``,
+    ``velocity_estimate["model"]``): :mod:`nfdi.study.own_models`."""
+    from nfdi.study.own_models import robot_own_model
+    from nfdi.study.predictors import with_predictor
     from nfdi.study.velocity_estimates import estimating, with_estimate
 
-    if not estimating(setting, ctx.scenario):
+    ctrl = with_predictor(ctrl, ctx, latency,
+                          lambda: robot_own_model(ctx, latency_model, robot, label))
+    if not estimating(velocity_estimate, ctx.scenario):
         return ctrl
-    from nfdi.control.own_model import RobotModel
-
-    kind = setting.get("model") if isinstance(setting, dict) else None
-    if kind is not None:
-        robot, label = ctx.known_robot(kind)
-    oracle = " (the plant's rigid-body model: an oracle)" if label in ("exact", "nominal") else ""
-    return with_estimate(ctrl, ctx, setting, RobotModel(robot, label + oracle))
+    kind = velocity_estimate.get("model") if isinstance(velocity_estimate, dict) else None
+    return with_estimate(ctrl, ctx, velocity_estimate, robot_own_model(ctx, kind, robot, label))
 
 
 @register_controller("dnn", presets=True, law_module="nfdi.control.baselines.dnn",
@@ -355,45 +360,46 @@ def _dnn(ctx: BuildContext, **gains: Any) -> Any:
                      law_module="nfdi.control.baselines.computed_torque",
                      gains_of="nfdi.control.baselines:ComputedTorqueController")
 def _ct(ctx: BuildContext, model: str = "perturbed", velocity_estimate: Any = None,
-        **gains: Any) -> Any:
+        latency: Any = 0, latency_model: str | None = None, **gains: Any) -> Any:
     """Computed torque (continuous design) on the robot it knows (model=)."""
     from nfdi.control.baselines import ComputedTorqueController
 
     robot, label = ctx.known_robot(model)
     ctrl = ComputedTorqueController(robot, ctx.delta, name=ctx.name, model_label=label, **gains)
-    return _estimated(ctx, ctrl, velocity_estimate, robot, label)
+    return _extended(ctx, ctrl, velocity_estimate, latency, latency_model, robot, label)
 
 
 @register_controller("dct", seeded=True, presets=True,
                      law_module="nfdi.control.baselines.computed_torque",
                      gains_of="nfdi.control.baselines:DiscreteComputedTorqueController")
 def _dct(ctx: BuildContext, model: str = "perturbed", velocity_estimate: Any = None,
-         **gains: Any) -> Any:
+         latency: Any = 0, latency_model: str | None = None, **gains: Any) -> Any:
     """Discrete computed torque, S(k+1) = r S(k), on the robot it knows (model=)."""
     from nfdi.control.baselines import DiscreteComputedTorqueController
 
     robot, label = ctx.known_robot(model)
     ctrl = DiscreteComputedTorqueController(robot, ctx.delta, name=ctx.name, model_label=label,
                                             **gains)
-    return _estimated(ctx, ctrl, velocity_estimate, robot, label)
+    return _extended(ctx, ctrl, velocity_estimate, latency, latency_model, robot, label)
 
 
 @register_controller("pd-g", presets=True, law_module="nfdi.control.baselines.pd",
                      gains_of="nfdi.control.baselines:PDGravityController")
 def _pd_g(ctx: BuildContext, model: str = "nominal", velocity_estimate: Any = None,
-          **gains: Any) -> Any:
+          latency: Any = 0, latency_model: str | None = "perturbed", **gains: Any) -> Any:
     """PD + gravity compensation from the known robot (default the nominal arm)."""
     from nfdi.control.baselines import PDGravityController
 
     robot, label = ctx.known_robot(model)
     ctrl = PDGravityController(robot, ctx.delta, name=ctx.name, **gains)
-    return _estimated(ctx, ctrl, velocity_estimate, robot, label)
+    return _extended(ctx, ctrl, velocity_estimate, latency, latency_model, robot, label)
 
 
 @register_controller("slotine-li", seeded=True, presets=True,
                      law_module="nfdi.control.baselines.slotine_li",
                      gains_of="nfdi.control.baselines:SlotineLiController")
 def _slotine_li(ctx: BuildContext, model: str = "perturbed", velocity_estimate: Any = None,
+                latency: Any = 0, latency_model: str | None = None,
                 **gains: Any) -> Any:
     """Slotine–Li adaptive control, π̂(0) from the known robot (default perturbed)."""
     from nfdi.control.baselines import SlotineLiController
@@ -401,7 +407,7 @@ def _slotine_li(ctx: BuildContext, model: str = "perturbed", velocity_estimate: 
     robot, label = ctx.known_robot(model)
     ctrl = SlotineLiController(ctx.arm.robot, ctx.delta, robot.inertial_parameters(),
                                name=ctx.name, prior_label=label, **gains)
-    return _estimated(ctx, ctrl, velocity_estimate, robot, label)
+    return _extended(ctx, ctrl, velocity_estimate, latency, latency_model, robot, label)
 
 
 register_alias("dnn-1ms", "dnn", "dnn at δ = 1 ms", delta=0.001)
@@ -430,3 +436,14 @@ for _name in ("ct-perturbed", "dct-perturbed", "slotine-li", "ct-exact", "dct-ex
 register_alias("pd-g+obs", "pd-g", "pd-g with the velocity estimate on the perturbed robot",
                seeded=True, velocity_estimate={"model": "perturbed"})
 _GAINS_OF["pd-g+obs"] = "pd-g"
+# told the scenario's latency: the state predictor on the controller's own model (theory.md
+# §9.10; the -exact ones predict with the plant's rigid-body model: oracles)
+for _name in ("dnf", "ct-perturbed", "dct-perturbed", "slotine-li", "ct-exact", "dct-exact"):
+    register_alias(f"{_name}+pred", _name, f"{_name} told the scenario's latency (the state "
+                   "predictor on its own model)", latency="scenario")
+    _GAINS_OF[f"{_name}+pred"] = _name
+# PD+g compensates the nominal robot's gravity; its predictor runs on the perturbed robot (the
+# nominal one is the plant's rigid-body model in the suite: an oracle predictor)
+register_alias("pd-g+pred", "pd-g", "pd-g told the scenario's latency (the state predictor on "
+               "the perturbed robot)", seeded=True, latency="scenario")
+_GAINS_OF["pd-g+pred"] = "pd-g"

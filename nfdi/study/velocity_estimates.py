@@ -23,7 +23,8 @@ priors, ``"rule+learned"``: priors + Ŵ; the only one with ``priors="rule"``). I
 ``nfdi/study/tuned_estimates.json``, written by :mod:`nfdi.bench.estimate_tuning`: the search
 on the tuning reference, seeds 100–101, 2¹⁶ counts/rev), keyed ``<controller>+obs``; s_o = 1
 where the arm was not searched. With the estimate the DNF's sector uses the margin
-``alpha_M_margin`` = :data:`DNF_ALPHA_MARGIN` (theory.md §9.8).
+``alpha_M_margin`` = :data:`~nfdi.study.own_models.DNF_ALPHA_MARGIN` (theory.md §9.8; the
+models: :mod:`nfdi.study.own_models`).
 """
 
 from __future__ import annotations
@@ -33,16 +34,14 @@ from importlib.resources import files
 from typing import Any
 
 from nfdi.errors import ConfigError
+from nfdi.study.own_models import DNF_ALPHA_MARGIN, dnf_own_model
 
-__all__ = ["DNF_ALPHA_MARGIN", "ESTIMATES_FILE", "TUNED_ESTIMATES", "estimate_scale",
-           "estimating", "with_estimate"]
+__all__ = ["DNF_ALPHA_MARGIN", "ESTIMATES_FILE", "TUNED_ESTIMATES", "dnf_estimate_model",
+           "estimate_scale", "estimating", "with_estimate"]
 
-#: The DNF's sector margin c (DNFGains.alpha_M_margin) when it runs the velocity estimate.
-DNF_ALPHA_MARGIN = 2.0
 #: Package data file of the tuned estimate bandwidths (the tuned-gains table's format).
 ESTIMATES_FILE = "tuned_estimates.json"
 _SETTINGS = (None, "scenario", "on")
-_DNF_MODELS = ("robot", "rule", "rule+learned")
 
 
 def _load() -> dict[str, dict[str, dict[str, Any]]]:
@@ -57,8 +56,9 @@ TUNED_ESTIMATES: dict[str, dict[str, dict[str, Any]]] = _load()
 
 
 def estimate_scale(arm: str, controller: str) -> float:
-    """s_o of ``controller`` (a registry name, with or without ``+obs``) on the suite arm
-    ``arm`` from :data:`TUNED_ESTIMATES`; 1.0 where it was not searched."""
+    """s_o of ``controller`` (a registry name, with or without ``+obs``; ``X+pred`` is X's) on
+    the suite arm ``arm`` from :data:`TUNED_ESTIMATES`; 1.0 where it was not searched."""
+    controller = controller.removesuffix("+pred")
     key = controller if controller.endswith("+obs") else f"{controller}+obs"
     entry = TUNED_ESTIMATES.get(arm, {}).get(key)
     return 1.0 if entry is None else float(entry["scale"])
@@ -114,23 +114,8 @@ def with_estimate(controller: Any, ctx: Any, setting: Any, model: Any) -> Any:
 
 def dnf_estimate_model(ctx: Any, setting: Any, priors_kind: str, fraction: float | None,
                        controller: Any) -> Any:
-    """The DNF's own model for the estimate: the robot its physical priors were fitted to, the
-    nominal robot for exact priors (an oracle), or its rule model (module docstring)."""
-    from nfdi.control.own_model import RobotModel, RuleModel
-
+    """The DNF's own model for the estimate (``setting["model"]``, or its priors' default:
+    :func:`nfdi.study.own_models.dnf_own_model`)."""
     chosen = setting.get("model") if isinstance(setting, Mapping) else None
-    kind = chosen or ("rule" if priors_kind == "rule" else "robot")
-    if kind not in _DNF_MODELS:
-        raise ConfigError(f"the DNF's velocity_estimate model must be one of "
-                          f"{', '.join(_DNF_MODELS)}; got {kind!r}")
-    if kind != "robot":
-        return RuleModel(controller, learned=kind == "rule+learned")
-    if priors_kind == "rule":
-        raise ConfigError("the DNF with priors='rule' has no robot model (its priors are "
-                          "perturbed consequents): use velocity_estimate={'model': 'rule'}")
-    if priors_kind == "exact":
-        return RobotModel(ctx.arm.robot, "nominal (the plant's rigid-body model: an oracle)")
-    frac = ctx.arm.fraction if fraction is None else float(fraction)
-    seed = ctx.prior_seed
-    return RobotModel(ctx.arm.perturbed_robot(seed, frac),
-                      f"perturbed({frac:g}, {seed}): the robot of the physical priors")
+    return dnf_own_model(ctx, chosen, priors_kind, fraction, controller,
+                         "velocity_estimate model", "velocity_estimate={'model': 'rule'}")

@@ -75,7 +75,8 @@ def test_nfdi_simulate_with_a_name_or_a_duration_says_what_to_call():
 def test_wrong_controller_option_lists_the_valid_ones(arm):
     """options={"Kp": 5} for pd-g: ConfigError "did you mean 'kp'", listing its options."""
     with pytest.raises(ConfigError, match=r"'pd-g' takes no option \['Kp'\] \(did you mean "
-                       r"'kp'\?\); its options: model, velocity_estimate, kp, kd, delta"):
+                       r"'kp'\?\); its options: model, velocity_estimate, latency, "
+                       r"latency_model, kp, kd, delta"):
         arm.simulate("pd-g", 0.04, options={"Kp": 5})
     with pytest.raises(ConfigError, match="its options: .*gamma_D"):
         arm.controller("dnn", gamma=1.0)

@@ -17,6 +17,13 @@ is stable iff the spectral radius of its (2 + 2d)-state transition matrix is bel
 Λδ = 0.2 with one period of delay: r = exp(−Λδ) gives 0.87 (γ = 1) and 0.89 (γ = 1.5), the
 former rule's r = 0.091 gives 1.11 and 1.35; at Λδ = 0.4, r = exp(−Λδ) gives 0.92 and 1.11.
 
+With the latency predictor (§9.7) the command uses x̌(k) — x(k−d) run forward by the model
+over the d periods under the accelerations it commanded, a(k−d) … a(k−1), each as the model
+expects it (γ = 1 for the model, γ for the plant) — and the state adds those d accelerations
+(:func:`predicted_transition_matrix`). With γ = 1 its spectral radius is the loop's without
+delay; at Λδ = 0.4, r = exp(−Λδ), one period: 0.88 (γ = 0.5), 0.76 (1), 0.82 (1.5), against
+0.77, 0.92 and 1.11 without the predictor.
+
 This is a check reported beside the gains (:func:`margin_rows`, ``benchmarks/delay_margin.py``),
 not a constraint on them: a margin rule (e.g. r = Λδ + 0.5) costs tracking in the ideal loop.
 """
@@ -28,7 +35,8 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["PRIOR_FACTORS", "margin_rows", "one_step_margin", "transition_matrix"]
+__all__ = ["PRIOR_FACTORS", "margin_rows", "one_step_margin", "predicted_transition_matrix",
+           "transition_matrix"]
 
 #: γ = D̂/D, the inertia error of the 0–50 % perturbed priors at its extremes (and exact).
 PRIOR_FACTORS: tuple[float, ...] = (0.5, 1.0, 1.5)
@@ -51,10 +59,39 @@ def transition_matrix(lam: float, r: float, delta: float, *, gamma: float = 1.0,
     return A
 
 
+def predicted_transition_matrix(lam: float, r: float, delta: float, *, gamma: float = 1.0,
+                                delay: int = 1) -> np.ndarray:
+    """The (2 + 3d) × (2 + 3d) matrix of [x(k), …, x(k−d), a(k−1), …, a(k−d)] with the
+    latency predictor (module docstring): a(k) = −K x̌(k),
+    x̌(k) = Φ^d x(k−d) + Σ_{i=1..d} Φ^{i−1} B a(k−i), Φ = [[1, δ], [0, 1]], B = [δ²/2, δ]."""
+    kv = (1.0 - r + lam * delta) / delta  # K_v
+    kp = (1.0 - r) * lam / delta  # K_p
+    d, n_x = delay, 2 + 2 * delay
+    size = n_x + d
+    phi = np.array([[1.0, delta], [0.0, 1.0]])
+    b = np.array([0.5 * delta**2, delta])
+    predicted = np.zeros((2, size))  # x̌(k) as a row map of the state
+    predicted[:, 2 * d : 2 * d + 2] = np.linalg.matrix_power(phi, d)
+    for i in range(1, d + 1):  # a(k−i) sits at column n_x + i − 1
+        predicted[:, n_x + i - 1] = np.linalg.matrix_power(phi, i - 1) @ b
+    command = -np.array([kp, kv]) @ predicted  # a(k)
+    A = np.zeros((size, size))
+    A[:2, :2] = phi
+    A[:2] += np.outer(gamma * b, command)
+    for i in range(d):  # x(k−i) → the slot of x(k−i−1)
+        A[2 + 2 * i : 4 + 2 * i, 2 * i : 2 + 2 * i] = np.eye(2)
+    A[n_x] = command  # a(k) → the slot of a(k−1)
+    for i in range(1, d):
+        A[n_x + i, n_x + i - 1] = 1.0
+    return A
+
+
 def one_step_margin(lam: float, r: float, delta: float, *, gamma: float = 1.0,
-                    delay: int = 1) -> float:
-    """Spectral radius of :func:`transition_matrix` (< 1: stable)."""
-    return float(np.max(np.abs(np.linalg.eigvals(transition_matrix(
+                    delay: int = 1, predicted: bool = False) -> float:
+    """Spectral radius of :func:`transition_matrix` (< 1: stable); with ``predicted``, of
+    :func:`predicted_transition_matrix`."""
+    matrix = predicted_transition_matrix if predicted and delay else transition_matrix
+    return float(np.max(np.abs(np.linalg.eigvals(matrix(
         lam, r, delta, gamma=gamma, delay=delay)))))
 
 

@@ -4,8 +4,6 @@ is labelled an oracle."""
 
 from __future__ import annotations
 
-from typing import ClassVar
-
 import numpy as np
 import pytest
 
@@ -69,12 +67,12 @@ def test_an_oracle_predictor_recovers_the_plant_state(two_link):
     """With the plant's own model (an oracle) and one period of latency, x̌(k) is x(t_k) up to
     the one-step model's error: under 2 % of what the latency hides, at δ = 5 ms."""
 
-    class Seeing(Predicting):
-        seen: ClassVar[list] = []
+    seen = []
 
+    class Seeing(Predicting):
         def step(self, k, x, xd_k, xd_k1, qdd_k=None):
             u = super().step(k, x, xd_k, xd_k1, qdd_k)
-            self.seen.append((x.copy(), self.predicted.copy()))
+            seen.append((x.copy(), self.predicted.copy()))
             return u
 
     delta = 0.005
@@ -83,7 +81,7 @@ def test_an_oracle_predictor_recovers_the_plant_state(two_link):
     ctrl = Seeing(inner, LatencyPredictor(RobotModel(two_link), delta, delta))
     res = simulate(two_link, ctrl, sc, progress=False)
     x = np.hstack([res.q, res.qd])[:-1]
-    y, pred = (np.array(a) for a in zip(*ctrl.seen, strict=True))
+    y, pred = (np.array(a) for a in zip(*seen, strict=True))
     hidden, left = np.abs(x[1:] - y[1:]).max(), np.abs(x[1:] - pred[1:]).max()
     assert hidden > 0.05 and left < 0.02 * hidden, (hidden, left)
 

@@ -54,3 +54,21 @@ def test_margin_rows_report_every_arm_controller_and_delta():
     assert [(r["controller"], r["delta"]) for r in rows] == [
         ("dnf", 0.01), ("dnf", 0.02), ("dct-exact", 0.01), ("dct-exact", 0.02)]
     assert all(set(r["rho_delay"]) == {"0.5", "1", "1.5"} and r["rho_ideal"] < 1 for r in rows)
+
+
+@pytest.mark.parametrize("delay", [1, 2])
+def test_the_predicted_loop_is_the_undelayed_one_with_an_exact_model(delay):
+    """With the latency predictor and γ = 1 the spectral radius is the loop's without delay
+    (the prediction is exact); at Λδ = 0.4 with γ = 1.5 the predictor keeps the loop stable
+    (< 1) where the delayed measurement alone does not (> 1)."""
+    from nfdi.study.delay_margin import one_step_margin
+
+    delta = 0.005
+    for lam_delta in (0.1, 0.2, 0.4):
+        lam, r = lam_delta / delta, np.exp(-lam_delta)
+        ideal = one_step_margin(lam, r, delta, delay=0)
+        assert one_step_margin(lam, r, delta, delay=delay, predicted=True) == pytest.approx(
+            ideal, rel=1e-6)
+    lam, r = 0.4 / delta, np.exp(-0.4)
+    assert one_step_margin(lam, r, delta, gamma=1.5, delay=delay, predicted=True) < 0.95
+    assert one_step_margin(lam, r, delta, gamma=1.5, delay=delay) > 1.0

@@ -32,23 +32,28 @@ _BASELINE = ["nfdi/control/base.py", "nfdi/control/baselines/_params.py"]
 #: the velocity estimate any model-based law can run (docs/src/theory.md §9.9)
 _ESTIMATE = ["nfdi/control/velocity_estimate.py", "nfdi/control/own_model.py",
              "nfdi/study/velocity_estimates.py", "nfdi/study/own_models.py"]
+#: the latency predictor any model-based law can run (docs/src/theory.md §9.10)
+_PREDICTOR = ["nfdi/control/latency_predictor.py", "nfdi/control/own_model.py",
+              "nfdi/study/predictors.py", "nfdi/study/own_models.py"]
 #: law module → the source files (globs, from the repository root) its runs execute.
 LAWS: dict[str, list[str]] = {
     # the DNF: its modules, the nominal model's fast dynamics its premises evaluate, the
     # sector model and rule base it blends (nfdi/fuzzy), its gains, the gain rule and the
-    # velocity estimate it runs when told its encoder differences velocity
+    # velocity estimate it runs when told its encoder differences velocity and the latency
+    # predictor it runs when told its latency
     "nfdi.control.dnf": ["nfdi/control/dnf.py", "nfdi/control/dnf_layout.py",
                          "nfdi/control/dnf_realign.py",
                          "nfdi/control/dnf_checks.py", "nfdi/control/dnf_diagnostics.py",
                          "nfdi/control/gains.py", "nfdi/fuzzy/*.py", "nfdi/robot/fast.py",
-                         "nfdi/study/gain_rule.py", *_ESTIMATE],
+                         "nfdi/study/gain_rule.py", *_ESTIMATE, *_PREDICTOR],
     "nfdi.control.baselines.dnn": ["nfdi/control/baselines/dnn.py",
                                    "nfdi/control/baselines/_rbf.py", *_BASELINE],
     "nfdi.control.baselines.computed_torque": ["nfdi/control/baselines/computed_torque.py",
-                                               *_BASELINE, *_ESTIMATE],
-    "nfdi.control.baselines.pd": ["nfdi/control/baselines/pd.py", *_BASELINE, *_ESTIMATE],
+                                               *_BASELINE, *_ESTIMATE, *_PREDICTOR],
+    "nfdi.control.baselines.pd": ["nfdi/control/baselines/pd.py", *_BASELINE, *_ESTIMATE,
+                                  *_PREDICTOR],
     "nfdi.control.baselines.slotine_li": ["nfdi/control/baselines/slotine_li.py", *_BASELINE,
-                                          *_ESTIMATE],
+                                          *_ESTIMATE, *_PREDICTOR],
     # the simulator: the loop, its record, the plants, the scenario and its reference
     "nfdi.sim.closed_loop": ["nfdi/sim/closed_loop.py", "nfdi/sim/recording.py",
                              "nfdi/sim/sparse_recording.py", "nfdi/sim/schedule.py",

@@ -6,6 +6,8 @@
   torque, PD + gravity, Slotine–Li;
 - :mod:`nfdi.control.velocity_estimate` — a model-based velocity estimate in front of any
   controller, on its own model (:mod:`nfdi.control.own_model`; docs/src/theory.md §9.9).
+- :mod:`nfdi.control.latency_predictor` — a state predictor in front of any controller told
+  its loop latency, on its own model (:mod:`nfdi.control.own_model`; docs/src/theory.md §9.10).
 """
 
 from nfdi.control.base import Controller

@@ -403,5 +403,7 @@ def _condition_monitor(controller: Controller) -> Any:
     from nfdi.control.conditions import ConditionMonitor
     from nfdi.control.dnf import DNFController
 
-    dnf = getattr(controller, "inner", controller)  # a VelocityEstimating's controller
+    dnf = controller
+    while hasattr(dnf, "inner"):  # a wrapped controller's (VelocityEstimating, Predicting)
+        dnf = dnf.inner
     return ConditionMonitor(dnf) if isinstance(dnf, DNFController) else None

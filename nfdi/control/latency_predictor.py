@@ -1,6 +1,6 @@
 """A state predictor for a controller told its loop latency (an extension beyond the paper).
 
-See docs/src/theory.md §9.7. With ``Scenario.measurement_latency`` L the measurement a
+See docs/src/theory.md §9.10. With ``Scenario.measurement_latency`` L the measurement a
 controller receives at t_k is of the state at t_k − L (and y(0) while t_k < L), while the
 torques it sent since then already act on the arm. :class:`LatencyPredictor` runs the
 controller's own model f̂ (:mod:`nfdi.control.own_model`) forward from that measurement, over

@@ -17,9 +17,9 @@ is stable iff the spectral radius of its (2 + 2d)-state transition matrix is bel
 Λδ = 0.2 with one period of delay: r = exp(−Λδ) gives 0.87 (γ = 1) and 0.89 (γ = 1.5), the
 former rule's r = 0.091 gives 1.11 and 1.35; at Λδ = 0.4, r = exp(−Λδ) gives 0.92 and 1.11.
 
-With the latency predictor (§9.7) the command uses x̌(k) — x(k−d) run forward by the model
-over the d periods under the accelerations it commanded, a(k−d) … a(k−1), each as the model
-expects it (γ = 1 for the model, γ for the plant) — and the state adds those d accelerations
+With the latency predictor (theory.md §9.10) the command uses x̌(k) — x(k−d) run forward by
+the model over the d periods under the accelerations it commanded, a(k−d) … a(k−1), each as the
+model expects it (γ = 1 for the model, γ for the plant) — and the state adds those d accelerations
 (:func:`predicted_transition_matrix`). With γ = 1 its spectral radius is the loop's without
 delay; at Λδ = 0.4, r = exp(−Λδ), one period: 0.88 (γ = 0.5), 0.76 (1), 0.82 (1.5), against
 0.77, 0.92 and 1.11 without the predictor.

@@ -174,3 +174,38 @@ def test_no_non_oracle_predictor_integrates_the_plants_rigid_body_model(arm, nam
         assert calls and plant.fingerprint not in calls
     else:
         assert isinstance(model, RuleModel) and not calls
+
+
+@pytest.mark.parametrize("name", ["dnf+pred", "ct-perturbed+pred"])
+def test_an_encoder_estimate_and_a_predictor_compose_estimate_outermost(arm, name):
+    """Told an encoder's differenced velocity and one period of latency, the velocity estimate
+    is outermost: it reads the measurement, the predictor starts from [q_m; q̌̇] (the
+    estimate's own output at every step), the law gets x̌. A 0.2 s run completes, on the
+    condition monitor for the DNF, and stays near the reference."""
+    from nfdi.control.baselines import ComputedTorqueController
+    from nfdi.control.velocity_estimate import VelocityEstimating
+    from nfdi.sim import Encoder
+
+    sc = arm.scenario(0.2, measurement_latency=arm.delta, encoder=Encoder(counts_per_rev=2**16))
+    ctrl = arm.controller(name, scenario=sc, velocity_estimate="on", seed=1)
+    assert isinstance(ctrl, VelocityEstimating) and isinstance(ctrl.inner, Predicting)
+    law = ctrl.inner.inner
+    assert isinstance(law, DNFController if name == "dnf+pred" else ComputedTorqueController)
+    assert ctrl.observer.model.label == ctrl.inner.predictor.model.label  # the same own model
+    if name == "dnf+pred":
+        assert ctrl.gains.alpha_M_margin == 2.0
+    cfg = ctrl.config()
+    assert cfg["latency"]["latency"] == arm.delta and "bandwidth" in cfg["velocity_estimate"]
+    handed: list[np.ndarray] = []
+    predict = ctrl.inner.predictor.predict
+    ctrl.inner.predictor.predict = lambda y: handed.append(np.array(y)) or predict(y)
+    res = simulate(arm.robot, ctrl, sc, progress=False,
+                   diagnostics="full" if name == "dnf+pred" else "basic")
+    handed_v = np.array(handed)[:, ctrl.n:]
+    np.testing.assert_array_equal(handed_v, res.diagnostics["velocity_estimate"])
+    if name == "dnf+pred":
+        assert "lr_factor" in res.diagnostics  # the monitor found the DNF behind both wrappers
+    start = np.abs(res.error[0])  # 0.1 rad on each joint (the arm's x(0) offset)
+    assert res.meta["status"] == "completed"
+    assert np.all(np.abs(res.error).max(axis=0) < 1.1 * start)  # no growth on the way
+    assert np.all(np.abs(res.error[-1]) < 0.8 * start)  # and converging after 0.2 s

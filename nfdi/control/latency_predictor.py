@@ -33,7 +33,7 @@ from nfdi.control.base import Controller
 from nfdi.control.own_model import OwnModel, advance
 from nfdi.errors import ConfigError, ShapeError
 
-__all__ = ["PREDICTION_DIAGNOSTIC_KEYS", "LatencyPredictor", "Predicting"]
+__all__ = ["PREDICTION_DIAGNOSTIC_KEYS", "LatencyPredictor", "Predicting", "split_latency"]
 
 #: Diagnostics the predictor adds to its controller's.
 PREDICTION_DIAGNOSTIC_KEYS = ("predicted_state",)
@@ -63,7 +63,7 @@ class LatencyPredictor:
         self.model, self.n = model, int(model.n)
         self.delta = positive_period(delta, "delta (δ)")
         self.latency = float(latency)
-        self.periods, self.remainder = _split(self.latency, self.delta)  # d, ρ
+        self.periods, self.remainder = split_latency(self.latency, self.delta)  # d, ρ
         self.applied: collections.deque[np.ndarray] = collections.deque(
             maxlen=self.periods + 1)  # u(k−d−1) .. u(k−1)
         self.k = 0
@@ -107,7 +107,7 @@ class LatencyPredictor:
                 "torques": "applied (after the clip)", "model": self.model.config()}
 
 
-def _split(latency: float, delta: float) -> tuple[int, float]:
+def split_latency(latency: float, delta: float) -> tuple[int, float]:
     """(d, ρ) with L = d δ + ρ, 0 ≤ ρ < δ (ρ within 1e-9 δ of 0 or δ snapped to a period)."""
     ratio = latency / delta
     whole = round(ratio)

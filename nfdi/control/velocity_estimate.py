@@ -24,10 +24,17 @@ the estimated velocity.
 :class:`VelocityEstimating` puts the estimate in front of any controller (its step sees the
 estimate instead of the measurement; ``notify_applied`` feeds the observer); the registry's
 model-based controllers take it with ``velocity_estimate=`` (:mod:`nfdi.study.registry`).
+
+A controller told a loop latency L = d δ + ρ (``latency=``, theory.md §9.10) measures the state
+of t_k − L: its observer is fed the torque held over the period that measurement closes,
+[t_k−1 − L, t_k − L] — u(k−1−d), blended (ρ u(k−2−d) + (δ − ρ) u(k−1−d)) / δ for a
+sub-period ρ, none while t_k − L ≤ 0 — and estimates the state of t_k − L, from which the
+latency predictor starts. With L = 0 that is u(k−1), as above.
 """
 
 from __future__ import annotations
 
+import collections
 import math
 from typing import Any
 
@@ -136,12 +143,17 @@ class VelocityEstimating(Controller):
     Args:
         controller: the controller to feed.
         observer: its :class:`VelocityObserver` (the controller's own model, its δ).
+        latency: L (s) ≥ 0 the controller is told: the observer is fed the torque held over
+            the period its measurement closes (module docstring); 0: u(k−1).
 
     Raises:
         ConfigError: an observer of another n or δ than the controller.
     """
 
-    def __init__(self, controller: Controller, observer: VelocityObserver) -> None:
+    def __init__(self, controller: Controller, observer: VelocityObserver,
+                 latency: float = 0.0) -> None:
+        from nfdi.control.latency_predictor import split_latency
+
         if observer.n != controller.n or not math.isclose(observer.delta, controller.delta,
                                                           rel_tol=1e-9):
             raise ConfigError(f"velocity estimate of n = {observer.n}, δ = {observer.delta} for "
@@ -149,6 +161,10 @@ class VelocityEstimating(Controller):
                               f"δ = {controller.delta}")
         self.inner, self.observer = controller, observer
         self.n, self.delta, self.name = controller.n, controller.delta, controller.name
+        self.latency = float(latency)
+        self.periods, self.remainder = split_latency(self.latency, self.delta)  # d, ρ
+        self.applied: collections.deque[np.ndarray] = collections.deque(
+            maxlen=self.periods + 2)  # u(k−2−d) .. u(k−1)
 
     def __getattr__(self, name: str) -> Any:  # the inner controller's attributes
         if name in ("inner", "observer") or name.startswith("__"):
@@ -163,6 +179,7 @@ class VelocityEstimating(Controller):
 
     def reset(self, x0: np.ndarray, xd0: np.ndarray) -> None:
         """Start the observer at the measurement y(0) and the controller at its estimate."""
+        self.applied.clear()
         self.observer.reset(x0)
         self.inner.reset(self.observer.update(np.asarray(x0, dtype=float)), xd0)
 
@@ -176,9 +193,27 @@ class VelocityEstimating(Controller):
         return self.inner.step(k, estimate, xd_k, xd_k1, qdd_k)
 
     def notify_applied(self, u: np.ndarray, saturated: bool) -> None:
-        """Feed the observer u(k), then pass the notice on."""
-        self.observer.applied(u)
+        """Feed the observer the torque over its next measured period (u(k) with no latency),
+        then pass the notice on."""
+        if self.latency == 0.0:
+            self.observer.applied(u)
+        else:
+            self.applied.append(np.array(u, dtype=float))
+            held = self._held_torque()
+            if held is not None:
+                self.observer.applied(held)
         self.inner.notify_applied(u, saturated)
+
+    def _held_torque(self) -> np.ndarray | None:
+        """The torque over [t_k − L − δ, t_k − L] after u(k−1) was applied (module docstring):
+        u(k−1−d), blended with u(k−2−d) over ρ; None before any reached the measurement."""
+        d, rho, torques = self.periods, self.remainder, self.applied
+        if len(torques) < d + 1:
+            return None
+        last = torques[-(d + 1)]
+        if rho == 0.0 or len(torques) < d + 2:
+            return last
+        return (rho * torques[-(d + 2)] + (self.delta - rho) * last) / self.delta
 
     def notify_saturation(self, saturated: bool) -> None:
         """Passed on to the controller."""
@@ -190,5 +225,9 @@ class VelocityEstimating(Controller):
                 "disturbance_estimate": self.observer.d.copy()}
 
     def config(self) -> dict[str, Any]:
-        """The controller's config with ``velocity_estimate`` (the observer's)."""
-        return {**self.inner.config(), "velocity_estimate": self.observer.config()}
+        """The controller's config with ``velocity_estimate`` (the observer's; with the latency
+        its torques are aligned to)."""
+        estimate = self.observer.config()
+        if self.latency:
+            estimate["torque_latency"] = self.latency
+        return {**self.inner.config(), "velocity_estimate": estimate}

@@ -310,7 +310,8 @@ def _dnf(ctx: BuildContext, gains: Any = None, priors: str | None = None,
     kind = "exact" if model == "exact" else priors
     rules = ctx.arm.priors(kind, fraction=fraction, seed=ctx.prior_seed, delta=ctx.delta)
     estimate = estimating(velocity_estimate, ctx.scenario)
-    if estimate or told_latency(latency, ctx.scenario) > 0:  # theory.md §9.8, §9.10
+    told = told_latency(latency, ctx.scenario)
+    if estimate or told > 0:  # theory.md §9.8, §9.10
         gains = dnf_margin_gains(gains)
     ctrl = DNFController(ctx.arm.model_at(ctx.delta), rules, gains, name=ctx.name,
                          allow_uncertified=bool(allow_uncertified))
@@ -320,7 +321,7 @@ def _dnf(ctx: BuildContext, gains: Any = None, priors: str | None = None,
     if not estimate:
         return predicting
     own = dnf_estimate_model(ctx, velocity_estimate, priors_kind, fraction, ctrl)
-    return with_estimate(predicting, ctx, velocity_estimate, own)
+    return with_estimate(predicting, ctx, velocity_estimate, own, latency=told)
 
 
 def _extended(ctx: BuildContext, ctrl: Any, velocity_estimate: Any, latency: Any,
@@ -330,7 +331,7 @@ def _extended(ctx: BuildContext, ctrl: Any, velocity_estimate: Any, latency: Any
     :data:`MODEL_KINDS` robot its option names (``latency_model=``,
     ``velocity_estimate["model"]``): :mod:`nfdi.study.own_models`."""
     from nfdi.study.own_models import robot_own_model
-    from nfdi.study.predictors import with_predictor
+    from nfdi.study.predictors import told_latency, with_predictor
     from nfdi.study.velocity_estimates import estimating, with_estimate
 
     ctrl = with_predictor(ctrl, ctx, latency,
@@ -338,7 +339,8 @@ def _extended(ctx: BuildContext, ctrl: Any, velocity_estimate: Any, latency: Any
     if not estimating(velocity_estimate, ctx.scenario):
         return ctrl
     kind = velocity_estimate.get("model") if isinstance(velocity_estimate, dict) else None
-    return with_estimate(ctrl, ctx, velocity_estimate, robot_own_model(ctx, kind, robot, label))
+    return with_estimate(ctrl, ctx, velocity_estimate, robot_own_model(ctx, kind, robot, label),
+                         latency=told_latency(latency, ctx.scenario))
 
 
 @register_controller("dnn", presets=True, law_module="nfdi.control.baselines.dnn",

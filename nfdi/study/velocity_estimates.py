@@ -82,9 +82,12 @@ def estimating(setting: Any, scenario: Any) -> bool:
     return setting == "on"
 
 
-def with_estimate(controller: Any, ctx: Any, setting: Any, model: Any) -> Any:
+def with_estimate(controller: Any, ctx: Any, setting: Any, model: Any,
+                  latency: float = 0.0) -> Any:
     """``controller`` behind a :class:`~nfdi.control.velocity_estimate.VelocityEstimating`
     on ``model`` (an OwnModel) when ``setting`` asks for it in ``ctx.scenario``; else itself.
+    ``latency``: the L (s) the controller is told (its observer's torques are aligned to the
+    measurement's age; the latency predictor runs after it).
 
     Raises:
         ConfigError: unknown keys in a dict setting.
@@ -109,7 +112,8 @@ def with_estimate(controller: Any, ctx: Any, setting: Any, model: Any) -> Any:
     else:
         scale = options.get("scale", estimate_scale(arm_key(ctx.arm.robot), ctx.name))
         bandwidth = bandwidth_of_scale(scale, ctx.delta)
-    return VelocityEstimating(controller, VelocityObserver(model, bandwidth, ctx.delta))
+    return VelocityEstimating(controller, VelocityObserver(model, bandwidth, ctx.delta),
+                              latency=latency)
 
 
 def dnf_estimate_model(ctx: Any, setting: Any, priors_kind: str, fraction: float | None,

@@ -209,3 +209,24 @@ def test_an_encoder_estimate_and_a_predictor_compose_estimate_outermost(arm, nam
     assert res.meta["status"] == "completed"
     assert np.all(np.abs(res.error).max(axis=0) < 1.1 * start)  # no growth on the way
     assert np.all(np.abs(res.error[-1]) < 0.8 * start)  # and converging after 0.2 s
+
+
+@pytest.mark.parametrize(("latency", "fed"), [(0.0, [0, 1, 2, 3, 4]), (0.02, [0, 1, 2, 3]),
+                                              (0.045, [0, 0.75, 1.75])])
+def test_a_told_latency_feeds_the_observer_the_torque_of_the_measured_period(two_link, latency,
+                                                                            fed):
+    """Told L = d δ + ρ, the estimate's observer is fed the torque held over the period its
+    measurement closes: u(k−1−d), blended (ρ u(k−2−d) + (δ − ρ) u(k−1−d)) / δ for ρ > 0, none
+    before the first reached the measurement; L = 0 feeds u(k−1) as without a latency."""
+    from nfdi.control.velocity_estimate import VelocityEstimating, VelocityObserver
+
+    delta = 0.02
+    observer = VelocityObserver(RobotModel(two_link), 50.0, delta)
+    seen: list[float] = []
+    observer.applied = lambda u: seen.append(float(u[0]))
+    ctrl = VelocityEstimating(PDGravityController(two_link, delta, kp=10.0, kd=1.0), observer,
+                              latency=latency)
+    ctrl.reset(np.array(X0), np.array(X0))
+    for k in range(5):  # u(k) = k on every joint
+        ctrl.notify_applied(np.full(2, float(k)), False)
+    np.testing.assert_allclose(seen, fed, rtol=1e-12)

@@ -37,7 +37,9 @@ def swinging(two_link, duration=0.4, delta=0.02, **fields):
 
 
 def quantized(q, step):
-    return step * np.rint(q / step)
+    """Δ·round(q/Δ) with the sensor's own arithmetic (q times 1/Δ), so the comparison with
+    its output is exact by construction, not up to a last-ulp tie of q/Δ."""
+    return step * np.rint(q * (1.0 / step))
 
 
 def test_quantization_rounds_to_the_nearest_count_of_each_joint_kind():

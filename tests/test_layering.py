@@ -7,9 +7,10 @@ imports, so it sits with the robot package. The benchmark suite's former modules
 layer (:data:`MOVED`) are deprecated aliases of their new home one layer up: the one upward
 import each of them makes is that alias.
 
-One more upward import is allowed, by name (:data:`CALL_TIME_UPWARD`): ``Result.plot`` (sim)
+Two more upward imports are allowed, by name (:data:`CALL_TIME_UPWARD`): ``Result.plot`` (sim)
 calls the figures (viz), importing them inside the method — never at module level, so
-``import nfdi.sim`` loads neither ``nfdi.viz`` nor matplotlib (checked below).
+``import nfdi.sim`` loads neither ``nfdi.viz`` nor matplotlib (checked below); and
+``ArmSetup.deploy`` (study) writes its project with nfdi.deploy, inside the method.
 """
 
 from __future__ import annotations
@@ -36,6 +37,8 @@ MOVED = {
 #: (module, imported module) pairs allowed upward, inside a function only, and why.
 CALL_TIME_UPWARD = {
     ("nfdi.sim.result", "nfdi.viz.compare"): "Result.plot() draws the run with nfdi.viz",
+    ("nfdi.study.setup", "nfdi.deploy.project"): "ArmSetup.deploy() writes the project with "
+                                                 "nfdi.deploy",
 }
 
 

@@ -26,7 +26,8 @@ __all__ = ["NfdiArgumentParser", "build_parser", "main"]
 
 #: Sub-command modules, in the order ``nfdi --help`` lists them.
 SUBCOMMANDS: tuple[str, ...] = (
-    "reproduce", "compare", "bench", "simulate", "extract", "snapshot", "export", "info"
+    "reproduce", "compare", "bench", "simulate", "extract", "snapshot", "export", "info",
+    "deploy",
 )
 
 

@@ -29,10 +29,12 @@ from pathlib import Path
 
 from nfdi.errors import NfdiError
 
-__all__ = ["BuildError", "BuildUnavailable", "CppBuild", "build_library", "cache_root",
-           "cpp_source_dir", "pinocchio_prefix"]
+__all__ = ["EXAMPLE", "BuildError", "BuildUnavailable", "CppBuild", "build_library",
+           "cache_root", "cpp_source_dir", "mujoco_dir", "pinocchio_prefix"]
 
 _PROGRAMS = ("nfdi_dnf_rt_check", "nfdi_dnf_rt_check_guarded", "nfdi_dnf_step_bench")
+#: The example closed loop against MuJoCo's C API, built where the mujoco wheel is installed.
+EXAMPLE = "nfdi_dnf_mujoco_loop"
 _RECORD = "nfdi-build.json"
 
 
@@ -53,7 +55,8 @@ class CppBuild:
         directory: the build folder (``~/.cache/nfdi/cpp-<digest>``).
         library: ``libnfdi_dnf.so``.
         programs: name → path of ``nfdi_dnf_rt_check``, ``nfdi_dnf_rt_check_guarded``,
-            ``nfdi_dnf_step_bench``.
+            ``nfdi_dnf_step_bench``, and where the mujoco wheel is installed the example
+            ``nfdi_dnf_mujoco_loop`` (:data:`EXAMPLE`).
         seconds: the wall time of the build that made it (configure + compile).
         cached: True when this call found it finished (no compilation).
         flags: the compile flags of the build type, as CMake reports them.
@@ -101,6 +104,20 @@ def pinocchio_prefix() -> Path:
         "no Pinocchio CMake package (lib/cmake/pinocchio/pinocchioConfig.cmake) above the "
         "pinocchio Python package: install pin>=4.1 from its wheel, or set "
         "NFDI_PINOCCHIO_PREFIX to a Pinocchio 4 install prefix")
+
+
+def mujoco_dir() -> Path | None:
+    """The mujoco wheel's package folder (``include/mujoco/mujoco.h`` and
+    ``libmujoco.so.<version>``), or None where mujoco is not installed or ships neither."""
+    try:
+        import mujoco
+    except ImportError:
+        return None
+    folder = Path(mujoco.__file__).resolve().parent
+    if (folder / "include" / "mujoco" / "mujoco.h").is_file() and \
+            any(folder.glob("libmujoco.so.*")):
+        return folder
+    return None
 
 
 #: Headers the ``pin`` wheel's prefix lacks unless the ``deploy`` extra installed them.
@@ -195,15 +212,30 @@ def _flags(tree: Path) -> str:
     return f"{flags.strip()} -ffp-contract=off"
 
 
-def _compile(tree: Path, source: Path, prefix: Path, tools: bool, jobs: int) -> None:
-    """Configure ``tree`` (once) and build it: CMake and make recompile only what changed
-    since the tree's last build (a first build compiles everything)."""
-    if not (tree / "CMakeCache.txt").is_file():
-        if tree.exists():
-            shutil.rmtree(tree)
-        tree.mkdir(parents=True)
+def _configured_mujoco(tree: Path) -> str | None:
+    """NFDI_MUJOCO_DIR in the CMake cache of ``tree`` (None: no cache)."""
+    cache = tree / "CMakeCache.txt"
+    if not cache.is_file():
+        return None
+    for line in cache.read_text().splitlines():
+        if line.startswith("NFDI_MUJOCO_DIR:"):
+            return line.split("=", 1)[1]
+    return ""
+
+
+def _compile(tree: Path, source: Path, prefix: Path, tools: bool, jobs: int,
+             mujoco: Path | None) -> None:
+    """Configure ``tree`` (once, again when the MuJoCo folder changed) and build it: CMake
+    and make recompile only what changed since the tree's last build (a first build compiles
+    everything)."""
+    configured = _configured_mujoco(tree)
+    if configured is None and tree.exists():
+        shutil.rmtree(tree)
+    if configured != ("" if mujoco is None else str(mujoco)):
+        tree.mkdir(parents=True, exist_ok=True)
         _run(["cmake", "-S", str(source), "-B", str(tree), f"-DCMAKE_PREFIX_PATH={prefix}",
-              "-DCMAKE_BUILD_TYPE=Release", f"-DNFDI_DNF_TOOLS={'ON' if tools else 'OFF'}"],
+              "-DCMAKE_BUILD_TYPE=Release", f"-DNFDI_DNF_TOOLS={'ON' if tools else 'OFF'}",
+              f"-DNFDI_MUJOCO_DIR={'' if mujoco is None else mujoco}"],
              tree / "nfdi-build.log")
     _run(["cmake", "--build", str(tree), "-j", str(int(jobs))], tree / "nfdi-build.log")
 
@@ -247,7 +279,8 @@ def build_library(*, cache_dir: str | Path | None = None, jobs: int = 2,
     prefix = pinocchio_prefix()
     _check_headers(prefix)
     versions = _tool_versions()
-    digest = _digest(source, prefix, (*versions, f"tools={tools}"))
+    mujoco = mujoco_dir()
+    digest = _digest(source, prefix, (*versions, f"tools={tools}", f"mujoco={mujoco}"))
     tree_key = hashlib.sha256("\0".join(
         (str(source), str(prefix.resolve()), *versions, f"tools={tools}")).encode()).hexdigest()
     root = Path(cache_dir) if cache_dir is not None else cache_root()
@@ -259,11 +292,12 @@ def build_library(*, cache_dir: str | Path | None = None, jobs: int = 2,
             return done
         with _locked(root / f"cpp-tree-{tree_key[:16]}.lock"):
             start = time.perf_counter()
-            _compile(tree, source, prefix, tools, jobs)
+            _compile(tree, source, prefix, tools, jobs, mujoco)
             seconds = time.perf_counter() - start
             _publish(tree, build, {
                 "digest": digest, "seconds": seconds, "library": "libnfdi_dnf.so",
-                "programs": {name: name for name in (_PROGRAMS if tools else ())},
+                "programs": {name: name for name in (*(_PROGRAMS if tools else ()),
+                                                     *((EXAMPLE,) if mujoco else ()))},
                 "flags": _flags(tree), "tools": list(versions),
                 "pinocchio_prefix": str(prefix), "tree": str(tree)})
         done = _finished(build)

@@ -4,7 +4,10 @@
 #
 #   cmake -S . -B build -DCMAKE_PREFIX_PATH=<prefix> && cmake --build build -j 2
 #
-# Targets: nfdi_dnf (the shared library), and with NFDI_DNF_TOOLS (default ON) the test and
+# Targets: nfdi_dnf (the shared library); with NFDI_MUJOCO_DIR (the mujoco Python package's
+# folder: include/mujoco/mujoco.h, libmujoco.so.<version>) the example nfdi_dnf_mujoco_loop (a
+# fixed-rate closed loop against MuJoCo's C API, examples/mujoco_loop.cpp); with NFDI_DNF_TOOLS
+# (default ON) the test and
 # benchmark programs of nfdi's test suite: nfdi_dnf_rt_check (allocation counting, threads,
 # subnormals), nfdi_dnf_rt_check_guarded (the same with Eigen's EIGEN_RUNTIME_NO_MALLOC guard
 # and its asserts on), nfdi_dnf_step_bench (step time against the empty loop and raw D+C+g).
@@ -35,8 +38,7 @@ nfdi_check_eigen_config()
 # precompiled algorithms, called through their Eigen::Ref signatures).
 set(NFDI_CORE_SOURCES src/arm_terms.cpp src/c_api.cpp src/data_file.cpp src/dnf_law.cpp
                       src/firing.cpp src/json.cpp src/kernels.cpp src/message.cpp src/premises.cpp
-                      src/realign.cpp
-                      src/sha256.cpp)
+                      src/realign.cpp src/sha256.cpp src/soft_start.cpp)
 
 # The one translation unit that instantiates Pinocchio's URDF parser and model reduction
 # (the slow part of the build; construction only).
@@ -58,7 +60,7 @@ target_include_directories(nfdi_dnf PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOU
                                            $<INSTALL_INTERFACE:include>)
 target_link_libraries(nfdi_dnf PRIVATE pinocchio::pinocchio_parsers)
 install(TARGETS nfdi_dnf LIBRARY DESTINATION lib)
-install(FILES include/nfdi/dnf.h DESTINATION include/nfdi)
+install(FILES include/nfdi/dnf.h include/nfdi/soft_start.h DESTINATION include/nfdi)
 
 if(NFDI_DNF_TOOLS)
   find_package(Threads REQUIRED)
@@ -93,4 +95,30 @@ if(NFDI_DNF_TOOLS)
     target_compile_options(${target} PRIVATE ${NFDI_EXTRA_FLAGS} -Wall -Wextra)
     target_link_libraries(${target} PRIVATE pinocchio::pinocchio_parsers Threads::Threads)
   endforeach()
+endif()
+
+# The example: nfdi's DNF closing a fixed-rate loop around MuJoCo's C API. The mujoco wheel
+# ships include/mujoco/mujoco.h and libmujoco.so.<version> but no unversioned libmujoco.so:
+# the library is linked by its full path, and the example's RPATH holds its folder.
+set(NFDI_MUJOCO_DIR "" CACHE PATH
+    "folder with include/mujoco/mujoco.h and libmujoco.so.<version> (the mujoco wheel's)")
+if(NFDI_MUJOCO_DIR)
+  file(GLOB NFDI_MUJOCO_LIBRARIES "${NFDI_MUJOCO_DIR}/libmujoco.so.*")
+  list(SORT NFDI_MUJOCO_LIBRARIES)
+  list(LENGTH NFDI_MUJOCO_LIBRARIES NFDI_MUJOCO_COUNT)
+  if(NFDI_MUJOCO_COUNT EQUAL 0 OR NOT EXISTS "${NFDI_MUJOCO_DIR}/include/mujoco/mujoco.h")
+    message(FATAL_ERROR "nfdi: NFDI_MUJOCO_DIR=${NFDI_MUJOCO_DIR} has no "
+                        "include/mujoco/mujoco.h and libmujoco.so.<version>")
+  endif()
+  list(GET NFDI_MUJOCO_LIBRARIES -1 NFDI_MUJOCO_LIBRARY)
+  message(STATUS "nfdi: the MuJoCo example links ${NFDI_MUJOCO_LIBRARY}")
+  add_library(nfdi_mujoco SHARED IMPORTED)
+  set_target_properties(nfdi_mujoco PROPERTIES IMPORTED_LOCATION "${NFDI_MUJOCO_LIBRARY}"
+                        INTERFACE_INCLUDE_DIRECTORIES "${NFDI_MUJOCO_DIR}/include")
+  add_executable(nfdi_dnf_mujoco_loop examples/mujoco_loop.cpp)
+  target_compile_options(nfdi_dnf_mujoco_loop PRIVATE -Wall -Wextra)
+  target_link_libraries(nfdi_dnf_mujoco_loop PRIVATE nfdi_dnf nfdi_mujoco)
+  set_target_properties(nfdi_dnf_mujoco_loop PROPERTIES
+                        INSTALL_RPATH "$ORIGIN/../lib;${NFDI_MUJOCO_DIR}")
+  install(TARGETS nfdi_dnf_mujoco_loop RUNTIME DESTINATION bin)
 endif()

@@ -20,6 +20,7 @@ nav:
   - Your own arm: own-arm.md
   - Your own controller: controller.md
   - The C++ step: deploy.md
+  - Running nfdi on a real arm: real-arm.md
   - Theory: theory.md
   - Command line: cli.md
   - Reproducing the paper: paper.md

@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 
 from nfdi.deploy.build import cpp_source_dir, mujoco_dir, pinocchio_prefix
-from nfdi.deploy.data_file import write_data_directory
+from nfdi.deploy.data_file import data_document, write_data_directory
 from nfdi.deploy.parity import loop_effort_limit
 from nfdi.deploy.project_text import cmake_text, readme_text
 from nfdi.errors import ConfigError, ModelMismatchError
@@ -186,11 +186,13 @@ def write_project(arm: Any, out: str | Path, *, controller: str = "dnf", seed: i
     robot = arm.robot
     scenario = arm.scenario(duration)
     ctrl = arm.controller(controller, seed=seed, scenario=scenario)
+    effort = loop_effort_limit(robot, scenario)
+    data_document(ctrl, effort_limit=effort)  # what the library cannot build, refused first
     model_file = f"{robot.name}.mujoco.urdf"
     model_text = mujoco_model_text(robot, scenario.plant_step)
     _check_model(robot, model_text)
     out.mkdir(parents=True, exist_ok=True)
-    write_data_directory(ctrl, out / "data", effort_limit=loop_effort_limit(robot, scenario))
+    write_data_directory(ctrl, out / "data", effort_limit=effort)
     example = out / "example"
     example.mkdir(exist_ok=True)
     (example / model_file).write_text(model_text)

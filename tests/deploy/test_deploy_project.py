@@ -6,12 +6,13 @@ from __future__ import annotations
 
 import ctypes
 import json
+import os
 
 import numpy as np
 import pytest
 
 from nfdi.cli import main
-from nfdi.errors import ModelMismatchError
+from nfdi.errors import ConfigError, ModelMismatchError
 
 pytestmark = pytest.mark.filterwarnings("ignore::nfdi.errors.StateBoxWarning")
 
@@ -101,8 +102,16 @@ def test_the_example_tracks_as_the_python_loop_on_mujoco(cpp_build, ur5_arm, tmp
     from nfdi.deploy.example_run import example_parity, tracking_errors
 
     if EXAMPLE not in cpp_build.programs:
-        pytest.skip("mujoco (include/mujoco/mujoco.h, libmujoco.so.<version>) not installed")
+        why = "mujoco (include/mujoco/mujoco.h, libmujoco.so.<version>) is not installed"
+        if os.environ.get("NFDI_REQUIRE_CPP", "") not in ("", "0"):
+            pytest.fail(f"NFDI_REQUIRE_CPP is set but the example was not built: {why}")
+        pytest.skip(why)
     project = ur5_arm.deploy(tmp_path / "d", seed=0, duration=1.5)
+    with pytest.raises(ConfigError, match="exists and is not empty"):
+        ur5_arm.deploy(project, seed=0, duration=1.5)
+    (project / "mine.txt").write_text("kept")
+    ur5_arm.deploy(project, seed=0, duration=1.5, force=True)  # the project's files replaced
+    assert (project / "mine.txt").read_text() == "kept"
     record = json.loads((project / "nfdi-deploy.json").read_text())
     assert record["written_with"]["pinocchio"] and record["delta"] == ur5_arm.delta
     parity = example_parity(cpp_build.programs[EXAMPLE], ur5_arm, project, duration=1.5, seed=0)

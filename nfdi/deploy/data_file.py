@@ -32,7 +32,7 @@ from nfdi.control.dnf import LAW_VERSION, DNFController
 from nfdi.errors import ConfigError, SerializationError
 
 __all__ = ["DATA_FILE", "EXTENSIONS", "FORMAT", "FORMAT_VERSION", "URDF_FILE", "data_document",
-           "write_data_directory"]
+           "loop_effort_limit", "write_data_directory"]
 
 FORMAT = "nfdi.deploy.dnf"
 #: The format's version; the C library reads this version only (NFDI_DNF_FORMAT_VERSION).
@@ -167,6 +167,14 @@ def data_document(controller: DNFController, *, effort_limit: Any = None) -> tup
         "predictor": None,
     }
     return doc, urdf
+
+
+def loop_effort_limit(robot: Any, scenario: Any) -> np.ndarray:
+    """The clip of nfdi's loop (n,): ``Scenario.effort_limit`` or the robot's URDF limits
+    when the scenario saturates, inf otherwise (and where unlimited)."""
+    if not scenario.saturate:
+        return np.full(robot.n, np.inf)
+    return np.array(scenario.effort_limits(robot.effort_limit), dtype=float)
 
 
 def _atomic_write(path: Path, data: bytes) -> None:

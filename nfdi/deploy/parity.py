@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from nfdi.deploy.data_file import loop_effort_limit
 from nfdi.deploy.replay import RecordingController, Replay
 from nfdi.errors import StateBoxWarning
 
@@ -90,14 +91,6 @@ def parity_run(arm: str, scenario: str, seed: int, duration: float) -> tuple[Any
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", StateBoxWarning)  # a raw start's out-of-box notice
         return build_run(spec)
-
-
-def loop_effort_limit(robot: Any, scenario: Any) -> np.ndarray:
-    """The clip of nfdi's loop (n,): ``Scenario.effort_limit`` or the robot's URDF limits
-    when the scenario saturates, inf otherwise (and where unlimited)."""
-    if not scenario.saturate:
-        return np.full(robot.n, np.inf)
-    return np.array(scenario.effort_limits(robot.effort_limit), dtype=float)
 
 
 @dataclass

@@ -26,8 +26,7 @@ from typing import Any
 import numpy as np
 
 from nfdi.deploy.build import cpp_source_dir, mujoco_dir, pinocchio_prefix
-from nfdi.deploy.data_file import data_document, write_data_directory
-from nfdi.deploy.parity import loop_effort_limit
+from nfdi.deploy.data_file import data_document, loop_effort_limit, write_data_directory
 from nfdi.deploy.project_text import cmake_text, readme_text
 from nfdi.errors import ConfigError, ModelMismatchError
 

@@ -13,6 +13,7 @@ where it stopped (:func:`~nfdi.study.runner.run_many`).
 from __future__ import annotations
 
 import concurrent.futures as cf
+import dataclasses
 import json
 from collections.abc import Sequence
 from pathlib import Path
@@ -20,6 +21,7 @@ from typing import Any
 
 import numpy as np
 
+from nfdi.bench.stresses import LEGACY_SCENARIOS, canonical_scenario
 from nfdi.bench.suite import BenchSpec, suite_robot
 
 __all__ = ["SETTLE", "SETTLING_BAND", "TRACE_POINTS", "bench_record", "load_records",
@@ -81,6 +83,7 @@ def bench_record(record: dict[str, Any]) -> dict[str, Any]:
     row = {k: record.get(k) for k in ("key", "controller", "seed", "status", "diverged_at",
                                       "error", "wall_time")}
     row.update({k: record.get(k) for k in labels})
+    row["scenario"] = canonical_scenario(row["scenario"]) if row["scenario"] else None
     row["delta"], row["control_delta"] = record.get("bench_delta"), record.get("delta")
     row["config"] = _gains_of(record.get("config") or {})
     row.update(record.get("summary") or {"score": None})
@@ -121,7 +124,9 @@ def run_bench(specs: Sequence[BenchSpec], out: str | Path, *, workers: int = 2,
 
 def prepare_models(specs: Sequence[BenchSpec], cache: Path, executor: cf.Executor) -> None:
     """Extract (or find in ``cache``) the sector model of every arm that has a DNF run."""
-    arms = sorted({(s.arm, s.polish) for s in specs if s.controller == "dnf"})
+    from nfdi.study.registry import base_name
+
+    arms = sorted({(s.arm, s.polish) for s in specs if base_name(s.controller) == "dnf"})
     futures = [executor.submit(_extract, arm, polish, str(cache)) for arm, polish in arms]
     for fut in futures:
         fut.result()
@@ -135,12 +140,21 @@ def _extract(arm: str, polish: bool, cache: str) -> str:
 
 
 def load_records(specs: Sequence[BenchSpec], out: str | Path) -> list[dict[str, Any]]:
-    """The flat records of the planned runs already in ``out/runs`` (no re-run, no check)."""
+    """The flat records of the planned runs already in ``out/runs`` (no re-run, no check); a
+    run an earlier suite saved under its scenario's old name (``delay``) is found too."""
     rows = []
     for spec in specs:
-        path = Path(out) / "runs" / f"{spec.key}.json"
-        try:
-            rows.append(bench_record(json.loads(path.read_text())))
-        except (OSError, ValueError):
-            continue
+        for key in _keys_of(spec):
+            path = Path(out) / "runs" / f"{key}.json"
+            try:
+                rows.append(bench_record(json.loads(path.read_text())))
+                break
+            except (OSError, ValueError):
+                continue
     return rows
+
+
+def _keys_of(spec: BenchSpec) -> list[str]:
+    """``spec.key``, then its keys under the earlier names of its scenario."""
+    old = [name for name, now in LEGACY_SCENARIOS.items() if now == spec.scenario]
+    return [spec.key] + [dataclasses.replace(spec, scenario=name).key for name in old]

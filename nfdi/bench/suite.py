@@ -9,31 +9,13 @@ into ``out/models`` and re-timed for every δ), the controller comes from the re
 the arm's gain presets (:mod:`nfdi.study.presets`), and :func:`~nfdi.study.runner.run_many`
 runs, resumes and writes them.
 
-Scenarios (functions of the arm; T = 10 s unless the tier says otherwise; torque saturation at
-the URDF efforts in every scenario; the reference is the test reference below, never the
-tuning one of :mod:`nfdi.bench.tuning`; every scenario but ``initial-error`` has the ArmSetup's
-soft start — the controllers' reference starts at the measured state and blends into q_d over
-T_s = 0.5 s, :mod:`nfdi.sim.soft_start` —, the scores are against q_d):
-
-==============  ===========================================================================
-``nominal``     q_d,l(t) = q_c,l + a_l sin(t + φ_l), a_l = min(0.3 rad, 0.8 × half range),
-                φ_l from 0 up to π/2, q_c the middle of the joint range; the arm starts
-                0.1 rad away from q_d(0) on every joint, at the reference's velocity
-``initial-error`` nominal with the raw start: the controllers track q_d from t = 0, so the
-                0.1-rad initial error's transient is measured
-``payload``     nominal, plus a point mass of 20 % of the arm's moving mass at the tool frame
-                (``robot.end_effector_frame``) from T/2 on; no controller is told (the
-                ``-exact`` models are the arm *without* the payload)
-``friction``    nominal, plus unmodelled joint friction on the plant: viscous 0.5 % of
-                τ_max,l per rad/s and Coulomb 1 % of τ_max,l (smoothed tanh, ε = 0.01 rad/s)
-``noise``       nominal with measurement noise σ_q = 1e-4 rad, σ_q̇ = 1e-3 rad/s (seeded)
-``delay``       nominal with one control period of measurement delay
-``delta-sweep`` nominal at δ ∈ {1, 2, 5, 10, 20} ms, gains re-derived by the rule at each δ
-``mujoco``      nominal on MuJoCo (``MuJoCoPlant``, RK4 at 1 ms) with armature 0.01 kg·m² and
-                damping 0.1 N·m·s/rad on every joint, which no controller knows (xarm7's
-                joint 7 has D₇₇ ≈ 10⁻⁴ kg·m²: the armature is 100 × its inertia, and
-                0.1 / 0.0101 · 1 ms = 0.01 keeps the damping well inside RK4's stable range)
-==============  ===========================================================================
+Scenarios: :data:`~nfdi.bench.stresses.SCENARIO_TABLE` (:mod:`nfdi.bench.stresses`), each the
+same physical stress for every controller — name, definition in physical units, parameters —
+rendered by :func:`~nfdi.bench.stresses.scenario_table_markdown` into the leaderboard. A
+registered ``X+pred`` alias (X told the scenario's latency: the state predictor on its own
+model) runs only in the latency scenarios, an ``X+obs`` alias (X with the velocity estimate)
+only in ``encoder``; the default controller list adds every such alias of a listed X, and the
+leaderboard counts the better of X and its variant (:mod:`nfdi.bench.leaderboard`).
 
 Seeds: the model perturbation (priors, perturbed models: 50 %) and the noise draw; a
 controller that depends on neither (``ct-exact``, ``pd-g``, ``dnn``, ...) runs once per
@@ -51,8 +33,14 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
+from nfdi.bench.stresses import (
+    LATENCIES,
+    SCENARIOS,
+    canonical_scenario,
+    moving_mass,
+    plant_options,
+    scenario_fields,
+)
 from nfdi.errors import ConfigError
 
 __all__ = [
@@ -67,6 +55,8 @@ __all__ = [
     "plan",
     "scenario_fields",
     "suite_robot",
+    "variant_of",
+    "with_variants",
 ]
 
 ARMS: tuple[str, ...] = ("two_link", "ur5", "ur10", "panda", "kinova", "xarm7", "z1", "so100")
@@ -74,15 +64,11 @@ CONTROLLERS: tuple[str, ...] = (
     "dnf", "dnn", "dnn-1ms", "ct-exact", "ct-nominal", "ct-perturbed", "dct-exact",
     "dct-perturbed", "pd-g", "slotine-li", "slotine-li-1ms",
 )
-SCENARIOS: tuple[str, ...] = ("nominal", "initial-error", "payload", "friction", "noise",
-                              "delay", "delta-sweep", "mujoco")
 #: δ of the sweep (s).
 DELTAS: tuple[float, ...] = (0.001, 0.002, 0.005, 0.01, 0.02)
 DURATION = 10.0
-PAYLOAD_FRACTION = 0.2
-FRICTION_VISCOUS, FRICTION_COULOMB = 0.005, 0.01
-NOISE_Q, NOISE_QD = 1e-4, 1e-3
-MUJOCO_ARMATURE, MUJOCO_DAMPING = 0.01, 0.1
+#: Variant suffixes and the scenarios their rows run in (any registered ``X+pred`` / ``X+obs``).
+VARIANT_SCENARIOS: dict[str, tuple[str, ...]] = {"+pred": tuple(LATENCIES), "+obs": ("encoder",)}
 QUICK = {"arms": ("two_link", "ur5", "panda"), "controllers": ("dnf", "ct-perturbed", "pd-g"),
          "scenarios": ("nominal", "payload"), "seeds": 2, "duration": 3.0}
 
@@ -129,14 +115,12 @@ class BenchSpec:
         arm: dict[str, Any] = {"delta": self.delta, "polish": self.polish}
         if model_cache is not None:
             arm["model_cache"] = str(model_cache)
-        plant = {"kind": "pinocchio"}
-        if self.scenario == "mujoco":
-            plant = {"kind": "mujoco", "armature": [MUJOCO_ARMATURE],
-                     "joint_damping": [MUJOCO_DAMPING]}
+        plant = plant_options(suite_robot(self.arm), self.scenario)
         labels = {"arm": self.arm, "scenario": self.scenario, "bench_delta": self.delta,
                   "duration": self.duration, "polish": self.polish,
                   "default_delta": default_delta_of(self.arm)}
-        fields = scenario_fields(suite_robot(self.arm), self.scenario, self.delta, self.duration)
+        fields = scenario_fields(suite_robot(self.arm), self.scenario, self.delta, self.duration,
+                                 arm=self.arm)
         return RunSpec(self.arm, self.controller, seed=self.seed,
                        scenario={"duration": self.duration, **fields}, arm=arm, plant=plant,
                        labels=labels, key=self.key)
@@ -150,8 +134,11 @@ def plan(arms: Sequence[str] | None = None, controllers: Sequence[str] | None = 
 
     ``tier="quick"`` fills every unset argument from :data:`QUICK` and builds the DNF's sector
     models without the bound polish (seconds, not minutes: its DNF numbers are not the full
-    tier's); ``"full"`` from :data:`ARMS`, :data:`CONTROLLERS`, :data:`SCENARIOS`, 5 seeds,
-    T = 10 s. A δ-sweep run at the arm's default δ is the nominal scenario's run (one key).
+    tier's); ``"full"`` from :data:`ARMS`, :data:`CONTROLLERS` with their registered variants
+    (:func:`with_variants`), :data:`SCENARIOS`, 5 seeds, T = 10 s. A variant (``X+pred``,
+    ``X+obs``) runs only in its scenarios (:data:`VARIANT_SCENARIOS`). A δ-sweep run at the
+    arm's default δ is the nominal scenario's run (one key). An earlier suite's scenario name
+    (``delay``) is taken as today's (``delay-1-period``).
     """
     if tier not in ("quick", "full"):
         raise ConfigError(f"tier must be 'quick' or 'full', got {tier!r}")
@@ -159,8 +146,9 @@ def plan(arms: Sequence[str] | None = None, controllers: Sequence[str] | None = 
                                           "scenarios": SCENARIOS, "seeds": 5,
                                           "duration": DURATION}
     arms = tuple(base["arms"] if arms is None else arms)
-    ctrls = tuple(base["controllers"] if controllers is None else controllers)
-    scens = tuple(base["scenarios"] if scenarios is None else scenarios)
+    ctrls = tuple(with_variants(base["controllers"]) if controllers is None else controllers)
+    scens = tuple(dict.fromkeys(canonical_scenario(s) for s in
+                                (base["scenarios"] if scenarios is None else scenarios)))
     k = int(base["seeds"] if seeds is None else seeds)
     T = float(base["duration"] if duration is None else duration)
     _check_plan(ctrls, scens, k)
@@ -187,6 +175,9 @@ def _check_plan(controllers: Sequence[str], scenarios: Sequence[str], seeds: int
 def _cell(arm: str, ctrl: str, scen: str, k: int, T: float) -> list[BenchSpec]:
     from nfdi.study.registry import is_seeded
 
+    variant = variant_of(ctrl)
+    if variant is not None and scen not in VARIANT_SCENARIOS[variant[1]]:
+        return []  # X+pred in the latency scenarios only, X+obs in encoder only
     seeds: Iterable[int | None] = range(k) if (is_seeded(ctrl) or scen == "noise") else [None]
     own = default_delta_of(arm)
     if scen != "delta-sweep":
@@ -196,35 +187,22 @@ def _cell(arm: str, ctrl: str, scen: str, k: int, T: float) -> list[BenchSpec]:
     return [BenchSpec(arm, ctrl, "nominal", s, d, T) for d in DELTAS for s in seeds]
 
 
-# ---------------------------------------------------------------------- scenarios
-def moving_mass(robot: Any) -> float:
-    """Total mass (kg) of the bodies moved by the arm's joints."""
-    return float(sum(robot.model.inertias[j].mass for j in range(1, robot.model.njoints)))
+# ---------------------------------------------------------------------- variants
+def variant_of(name: str) -> tuple[str, str] | None:
+    """(X, suffix) of a variant name ``X+pred`` / ``X+obs`` (:data:`VARIANT_SCENARIOS`), else
+    None."""
+    for suffix in VARIANT_SCENARIOS:
+        if name.endswith(suffix) and len(name) > len(suffix):
+            return name[:-len(suffix)], suffix
+    return None
 
 
-def scenario_fields(robot: Any, name: str, delta: float, duration: float) -> dict[str, Any]:
-    """The JSON Scenario fields of the stress ``name`` (module docstring) on ``robot``.
+def with_variants(controllers: Sequence[str]) -> tuple[str, ...]:
+    """``controllers`` followed by every registered variant (``X+pred``, ``X+obs``) of one of
+    them, in registration order."""
+    from nfdi.study.registry import available_controllers
 
-    The reference and x(0) are the ArmSetup's defaults (the sine about mid-range, 0.1 rad off).
-    """
-    from nfdi.sim.friction import JointFriction
-
-    fields: dict[str, Any] = {"saturate": True}
-    if name == "payload":
-        fields["payload_changes"] = [{
-            "time": round(0.5 * duration / delta) * delta, "link": robot.end_effector_frame,
-            "point_mass": PAYLOAD_FRACTION * moving_mass(robot)}]
-    elif name == "friction":
-        effort = np.where(np.isfinite(robot.effort_limit), robot.effort_limit, 0.0)
-        fields["joint_friction"] = JointFriction(
-            viscous=tuple(FRICTION_VISCOUS * effort),
-            coulomb=tuple(FRICTION_COULOMB * effort)).to_dict()
-    elif name == "noise":
-        fields["sensor_noise"] = [NOISE_Q] * robot.n + [NOISE_QD] * robot.n
-    elif name == "delay":
-        fields["measurement_delay"] = 1
-    elif name == "initial-error":
-        fields["soft_start"] = 0.0
-    elif name not in ("nominal", "mujoco"):
-        raise ConfigError(f"unknown scenario {name!r}; valid: {', '.join(SCENARIOS)}")
-    return fields
+    listed = tuple(controllers)
+    extra = [name for name in available_controllers()
+             if name not in listed and (v := variant_of(name)) is not None and v[0] in listed]
+    return listed + tuple(extra)

@@ -1,5 +1,6 @@
 """The plant options of the commands that simulate: ``--plant``, ``--integrator``,
-``--joint-damping``, ``--armature``, ``--frictionloss``; and the value type of
+``--joint-damping``, ``--armature``, ``--frictionloss``, ``--motor-inertia``,
+``--joint-stiffness``; and the value type of
 ``--joint-friction`` (``urdf``, ``none`` or ``VISCOUS,COULOMB``)."""
 
 from __future__ import annotations
@@ -53,6 +54,11 @@ def add_plant_arguments(p: argparse.ArgumentParser) -> None:
         g.add_argument(f"--{name}", type=_per_joint, default=(0.0,), metavar="X[,X...]",
                        help=f"MuJoCo plant: extra {name.replace('-', ' ')} [{unit}] unknown "
                        "to the controller (one value, or one per joint)")
+    for name, unit in (("motor-inertia", "B, kg·m²"), ("joint-stiffness", "K, N·m/rad")):
+        g.add_argument(f"--{name}", type=_per_joint, default=(), metavar="X[,X...]",
+                       help=f"Pinocchio plant: flexible joints, {name.replace('-', ' ')} "
+                       f"[{unit}] unknown to the controller (give both; one value, or one "
+                       "per joint)")
 
 
 def plant_spec(args: argparse.Namespace) -> Any:
@@ -60,4 +66,5 @@ def plant_spec(args: argparse.Namespace) -> Any:
     from nfdi.sim.plant_spec import PlantSpec
 
     return PlantSpec(args.plant, args.integrator or "", joint_damping=args.joint_damping,
-                     armature=args.armature, frictionloss=args.frictionloss)
+                     armature=args.armature, frictionloss=args.frictionloss,
+                     motor_inertia=args.motor_inertia, joint_stiffness=args.joint_stiffness)

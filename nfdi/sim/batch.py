@@ -151,7 +151,11 @@ def _aba_world(aba: Any, model: Any, data: Any, convention: Any, q: np.ndarray, 
 
 def unbatchable_feature(plant: Any, scenario: Scenario) -> str | None:
     """Why ``simulate_many`` refuses this plant and scenario (None: it batches them)."""
-    kind = getattr(getattr(plant, "spec", None), "kind", "pinocchio")
+    spec = getattr(plant, "spec", None)
+    if getattr(spec, "flexible", False):
+        return ("flexible joints (PlantSpec motor_inertia, joint_stiffness; "
+                "nfdi.sim.flexible_plant): the batched RK4 integrates rigid arms only")
+    kind = getattr(spec, "kind", "pinocchio")
     if kind != "pinocchio" or (callable(getattr(plant, "advance", None))
                                and not isinstance(plant, PinocchioPlant)):
         return (f"the plant {type(plant).__name__} (kind {kind!r}): only nfdi's Pinocchio plant "

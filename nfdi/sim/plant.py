@@ -22,8 +22,10 @@ arm. Any object with this small protocol is a plant:
     a :class:`~nfdi.sim.plant_spec.PlantSpec`, the JSON description recorded in the Result
     (:func:`build_plant` makes a plant from one).
 
-Two plants ship: :class:`~nfdi.sim.pinocchio_plant.PinocchioPlant` (nfdi's own RK4 over
-Pinocchio's ABA; a bare Robot given to ``simulate`` is wrapped in it) and
+Three plants ship: :class:`~nfdi.sim.pinocchio_plant.PinocchioPlant` (nfdi's own RK4 over
+Pinocchio's ABA; a bare Robot given to ``simulate`` is wrapped in it), its flexible-joint
+variant :class:`~nfdi.sim.flexible_plant.FlexibleJointPlant` (``PlantSpec`` motor_inertia and
+joint_stiffness) and
 :class:`~nfdi.sim.mujoco_plant.MuJoCoPlant` (MuJoCo, an independent engine; ``pip install
 "nfdi[mujoco]"``).
 """
@@ -65,6 +67,10 @@ def build_plant(spec: PlantSpec, robot: Robot) -> Plant:
 
         return MuJoCoPlant(robot, integrator=spec.integrator, joint_damping=spec.joint_damping,
                            armature=spec.armature, frictionloss=spec.frictionloss)
+    if spec.flexible:
+        from nfdi.sim.flexible_plant import FlexibleJointPlant
+
+        return FlexibleJointPlant(robot, spec.motor_inertia, spec.joint_stiffness)
     from nfdi.sim.pinocchio_plant import PinocchioPlant
 
     return PinocchioPlant(robot)

@@ -36,6 +36,12 @@ class PlantSpec:
             controllers do not know (MuJoCo ``damping``), one value or one per joint.
         armature: extra reflected rotor inertia in kg·m² on each joint (MuJoCo ``armature``).
         frictionloss: extra dry friction in N·m on each joint (MuJoCo ``frictionloss``).
+        motor_inertia: B_l in kg·m², the Pinocchio plant's flexible joints
+            (:mod:`nfdi.sim.flexible_plant`, docs/src/theory.md §9.11): a motor of inertia
+            B_l behind a spring ``joint_stiffness`` K_l (N·m/rad) on every joint, one value or
+            one per joint; both empty (the default): rigid joints. Unknown to the controllers;
+            the MuJoCo plant refuses them.
+        joint_stiffness: K_l in N·m/rad (with ``motor_inertia``).
     """
 
     kind: str = "pinocchio"
@@ -43,6 +49,8 @@ class PlantSpec:
     joint_damping: tuple[float, ...] = (0.0,)
     armature: tuple[float, ...] = (0.0,)
     frictionloss: tuple[float, ...] = (0.0,)
+    motor_inertia: tuple[float, ...] = ()  # B (flexible joints)
+    joint_stiffness: tuple[float, ...] = ()  # K
 
     def __post_init__(self) -> None:
         if self.kind not in PLANT_KINDS:
@@ -61,14 +69,46 @@ class PlantSpec:
                 raise ConfigError(
                     f"plant option {name} is a MuJoCo option (kind='mujoco'); the Pinocchio "
                     "plant takes joint friction from Scenario.joint_friction")
+        self._check_flexible()
+
+    @property
+    def flexible(self) -> bool:
+        """Whether the joints are flexible (``motor_inertia`` and ``joint_stiffness`` set)."""
+        return bool(self.motor_inertia)
+
+    def _check_flexible(self) -> None:
+        """motor_inertia and joint_stiffness: both empty, or both positive (Pinocchio only)."""
+        b, k = (tuple(getattr(self, name) or ()) for name in ("motor_inertia",
+                                                               "joint_stiffness"))
+        if bool(b) != bool(k):
+            raise ConfigError("flexible joints need both plant options motor_inertia (B, "
+                              f"kg·m²) and joint_stiffness (K, N·m/rad); got B = {b}, K = {k}")
+        if not b:
+            object.__setattr__(self, "motor_inertia", ())
+            object.__setattr__(self, "joint_stiffness", ())
+            return
+        if self.kind != "pinocchio":
+            raise ConfigError(f"flexible joints (plant options motor_inertia, joint_stiffness) "
+                              f"are the Pinocchio plant's only; the {self.kind} plant refuses "
+                              "them (kind='pinocchio')")
+        for name, values in (("motor_inertia", b), ("joint_stiffness", k)):
+            vals = _options(name, values)
+            if not all(v > 0 for v in vals):
+                raise ConfigError(f"plant option {name} must be > 0 on every joint, got {vals}")
+            object.__setattr__(self, name, vals)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON description."""
         return {"kind": self.kind, "integrator": self.integrator,
                 "joint_damping": list(self.joint_damping), "armature": list(self.armature),
-                "frictionloss": list(self.frictionloss)}
+                "frictionloss": list(self.frictionloss),
+                "motor_inertia": list(self.motor_inertia),
+                "joint_stiffness": list(self.joint_stiffness)}
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> PlantSpec:
         """Rebuild from :meth:`to_dict`."""
+        data = dict(data)
+        for name in ("motor_inertia", "joint_stiffness"):  # files before flexible joints
+            data[name] = tuple(data.get(name) or ())
         return cls(**data)

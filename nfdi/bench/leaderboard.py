@@ -10,6 +10,10 @@ when any of its runs diverged or errored (it ranks below every cell that did not
 DNF against a baseline, per (arm, scenario): **win** when DNF's interval lies entirely below
 the baseline's, **loss** when entirely above, **tie** when they overlap (a point counts as a
 zero-width interval); a failed cell loses to one that did not fail, two failed cells tie.
+Where a scenario has a controller's variant (``X+pred`` in the latency scenarios, ``X+obs``
+in ``encoder``: :func:`nfdi.bench.suite.variant_of`), each side counts the better of X and its
+variants (:func:`best_of`; the DNF's side too, ``dnf`` / ``dnf+pred``), and the row is named
+for both.
 
 A controller *tracks* a cell when every run completed, saturated at most 20 % of its steps
 after the first second, and had an RMS error ≤ :data:`TRACK_BAND` on every joint.
@@ -31,6 +35,7 @@ __all__ = [
     "ORACLES",
     "TRACK_BAND",
     "Cell",
+    "best_of",
     "cells_of",
     "compare",
     "leaderboard_markdown",
@@ -225,31 +230,62 @@ def ranked_tables(cells: Sequence[Cell], defaults: dict[str, float]) -> str:
     return "\n".join(out)
 
 
+def best_of(cells: Iterable[Cell]) -> Cell | None:
+    """The better-ranked cell (a failed one ranks below every completed one), or None."""
+    ranked = sorted(cells, key=_rank_key)
+    return ranked[0] if ranked else None
+
+
+def _families(names: set[str]) -> dict[str, list[str]]:
+    """Each controller that is not a variant of a present one, with its present variants."""
+    from nfdi.bench.suite import variant_of
+
+    families: dict[str, list[str]] = {}
+    for name in names:
+        v = variant_of(name)
+        base = v[0] if v is not None and v[0] in names else name
+        families.setdefault(base, []).append(name)
+    return {base: sorted(members, key=lambda m: (m != base, m))
+            for base, members in families.items()}
+
+
+def _best_in(index: dict[tuple[str, str, str], Cell], scen: str, arm: str,
+             members: list[str]) -> Cell | None:
+    return best_of(index[(scen, arm, m)] for m in members if (scen, arm, m) in index)
+
+
 def win_tie_loss(cells: Sequence[Cell], defaults: dict[str, float]) -> str:
-    """Per scenario: DNF against each baseline on every arm (W/T/L) and the totals."""
+    """Per scenario: DNF against each baseline on every arm (W/T/L) and the totals; a
+    controller with variants in the scenario counts its best (module docstring)."""
     chosen = _default_cells(cells, defaults)
     index = {(c.scenario, c.arm, c.controller): c for c in chosen}
     out: list[str] = []
     for scen in _ordered({c.scenario for c in chosen}):
         arms = _ordered_arms({c.arm for c in chosen if c.scenario == scen})
-        rivals = _ordered_ctrls({c.controller for c in chosen
-                                 if c.scenario == scen and c.controller != "dnf"})
-        if not rivals or not any((scen, a, "dnf") in index for a in arms):
+        families = _families({c.controller for c in chosen if c.scenario == scen})
+        dnf = families.pop("dnf", None)
+        rivals = _ordered_ctrls(set(families))
+        if not rivals or dnf is None:
             continue
+
         out.append(f"### DNF against each baseline — {scen}\n")
+        if len(dnf) > 1:
+            out.append(f"DNF: the better of {', '.join(dnf)} on each arm.\n")
         out.append("| baseline | " + " | ".join(arms) + " | W/T/L |")
         out.append("|---|" + ":-:|" * len(arms) + "---|")
         for rival in rivals:
             marks, tally = [], {"win": 0, "tie": 0, "loss": 0}
             for arm in arms:
-                a, b = index.get((scen, arm, "dnf")), index.get((scen, arm, rival))
+                a, b = (_best_in(index, scen, arm, members)
+                        for members in (dnf, families[rival]))
                 if a is None or b is None:
                     marks.append("·")
                     continue
                 res = compare(a, b)
                 tally[res] += 1
                 marks.append({"win": "W", "tie": "T", "loss": "L"}[res])
-            name = rival + (" (oracle)" if rival in ORACLES else "")
+            name = " / ".join(m + (" (oracle)" if m in ORACLES else "")
+                              for m in families[rival])
             out.append(f"| {name} | " + " | ".join(marks) +
                        f" | {tally['win']}/{tally['tie']}/{tally['loss']} |")
         out.append("")
@@ -289,7 +325,9 @@ def sweep_table(cells: Sequence[Cell]) -> str:
 
 def leaderboard_markdown(cells: Sequence[Cell], defaults: dict[str, float], *,
                          header: str = "") -> str:
-    """The whole leaderboard page (Markdown)."""
+    """The whole leaderboard page (Markdown), the scenario table last."""
+    from nfdi.bench.stresses import scenario_table_markdown
+
     parts = ["# nfdi benchmark leaderboard\n", header,
              "Score: mean over joints of the RMS tracking error after the first second (rad), "
              "lower is better; in brackets the 95 % percentile-bootstrap interval over seeds "
@@ -302,8 +340,10 @@ def leaderboard_markdown(cells: Sequence[Cell], defaults: dict[str, float], *,
              f"RMS ≤ {TRACK_BAND} rad.\n",
              "## Win / tie / loss of DNF\n",
              "W: DNF's interval entirely below the baseline's; L: entirely above; T: they "
-             "overlap. A diverged cell loses to one that did not diverge.\n",
-             win_tie_loss(cells, defaults), "## Rankings\n", ranked_tables(cells, defaults)]
+             "overlap. A diverged cell loses to one that did not diverge. A row `X / X+pred` "
+             "(`X / X+obs`) counts the better of the two on each arm, and so does DNF's side.\n",
+             win_tie_loss(cells, defaults), "## Rankings\n", ranked_tables(cells, defaults),
+             "## Scenarios\n", scenario_table_markdown() + "\n"]
     sweep = sweep_table(cells)
     if sweep:
         parts += ["## Sampling-period sweep (nominal scenario, gains re-derived at each δ)\n",

@@ -22,6 +22,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+from nfdi.bench.stresses import SCENARIOS
 from nfdi.cli._types import NameList, positive_float
 
 __all__ = ["register", "run"]
@@ -41,8 +42,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="registry names, separated by spaces or commas (default: all 11; "
                    "quick tier: dnf ct-perturbed pd-g)")
     p.add_argument("--scenarios", nargs="+", action=NameList, default=None, metavar="NAME",
-                   help="nominal initial-error payload friction noise delay delta-sweep mujoco, "
-                   "separated by spaces or commas (default: all; quick tier: nominal payload)")
+                   help=f"{' '.join(SCENARIOS)}, separated by spaces or commas (default: "
+                   "all; quick tier: nominal payload; X+pred rows run in the latency "
+                   "scenarios only, X+obs rows in encoder only)")
     p.add_argument("--seeds", type=int, default=None, help="seeds per cell (5; quick: 2)")
     p.add_argument("--tier", choices=("quick", "full"), default="full",
                    help="full (default) or quick (CI: short runs)")

@@ -91,7 +91,7 @@ def test_bench_cli_writes_every_output_and_resumes(tmp_path):
 def test_scenarios_carry_their_documented_stresses():
     """Payload 20 % of the moving mass at the tool at T/2; friction 0.5 %/1 % of τ_max; noise;
     one period of delay; MuJoCo with armature and damping; the soft start everywhere but in
-    initial-error — as the runs build them."""
+    initial-error — as the runs build them (the other stresses: test_bench_stresses.py)."""
     from nfdi.bench.suite import BenchSpec, moving_mass
     from nfdi.study.runner import build_run
 
@@ -106,9 +106,10 @@ def test_scenarios_carry_their_documented_stresses():
     assert ct.robot.fingerprint == built("nominal")[2].robot.fingerprint  # not told
     fric = built("friction")[1].joint_friction
     assert fric.viscous == (5.0, 5.0) and fric.coulomb == (10.0, 10.0)
-    assert built("noise")[1].sensor_noise == (1e-4, 1e-4, 1e-3, 1e-3)
-    assert built("delay")[1].measurement_delay == 1
-    assert built("nominal")[1].saturate and built("delay")[1].saturate
+    assert built("noise")[1].sensor_noise == pytest.approx((1e-4, 1e-4, 0.028284, 0.028284),
+                                                           rel=1e-4)
+    assert built("delay-1-period")[1].measurement_delay == 1
+    assert built("nominal")[1].saturate and built("delay-1-period")[1].saturate
     plant = built("mujoco")[3]
     assert type(plant).__name__ == "MuJoCoPlant"
     from nfdi.study.setup import SOFT_START

@@ -1,7 +1,7 @@
 """The ``flexible`` scenario's resonance in the commanded torque, one run per arm and controller.
 
     python benchmarks/flexible_resonance.py [--arms ur5 panda] [--controllers pd-g dnf]
-                                            [--seed 0] [--json FILE]
+                                            [--probe-scale 0.1] [--seed 0] [--json FILE]
 
 Per arm: the linear modes of the flexible arm at the reference's centre q_c (the generalized
 eigenvalues of [[K, −K], [−K, K]] against blockdiag(D(q_c), B), B and K of
@@ -11,6 +11,11 @@ spectrum after the first second (Welch, 200 Hz for δ = 5 ms, each joint's mean 
 normalised by τ_max,l² and summed over the joints): the share of the torque's power in the
 10–30 Hz band, rigid against flexible, and the flexible run's spectral peak above 5 Hz. A run
 that diverges is reported with its time and the spectrum of its steps before (if ≥ 1 s).
+
+At the suite's gains a light distal joint (UR5's wrist 3, Panda's joint 7) has k_p above its
+spring's K_l, and link-side feedback through a spring that soft diverges within 0.3 s; the
+*probe* row (``pd-g×s``, ``--probe-scale`` s, 0 to skip) runs PD+g at s times its gains (k_p
+and k_d), gentle enough to complete, so the resonance shows in a whole run's spectrum.
 """
 
 from __future__ import annotations
@@ -54,8 +59,10 @@ def torque_spectrum(u: np.ndarray, delta: float, tau_max: np.ndarray) -> tuple[n
     return f, p.sum(axis=1)
 
 
-def one_run(arm: str, controller: str, scenario: str, seed: int) -> dict[str, Any]:
-    """One bench run and its torque spectrum's figures."""
+def one_run(arm: str, controller: str, scenario: str, seed: int,
+            scale: float = 1.0) -> dict[str, Any]:
+    """One bench run (its gains k_p, k_d times ``scale``, a PD+g probe) and its torque
+    spectrum's figures."""
     from nfdi.bench.suite import BenchSpec, default_delta_of
     from nfdi.errors import DivergenceError
     from nfdi.sim import simulate
@@ -64,7 +71,11 @@ def one_run(arm: str, controller: str, scenario: str, seed: int) -> dict[str, An
 
     spec = BenchSpec(arm, controller, scenario, seed if is_seeded(controller) else None,
                      default_delta_of(arm)).run_spec()
-    _, scen, ctrl, plant = build_run(spec, spec.key)
+    setup, scen, ctrl, plant = build_run(spec, spec.key)
+    if scale != 1.0:
+        cfg = ctrl.config()
+        ctrl = setup.controller(controller, scenario=scen,
+                                **{k: [scale * g for g in cfg[k]] for k in ("kp", "kd")})
     row: dict[str, Any] = {"arm": arm, "controller": controller, "scenario": scenario}
     try:
         result = simulate(plant, ctrl, scen, progress=False)
@@ -91,7 +102,8 @@ def main(argv: list[str] | None = None) -> int:
 
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--arms", nargs="+", default=list(ARMS))
-    ap.add_argument("--controllers", nargs="+", default=["pd-g", "dnf"])
+    ap.add_argument("--controllers", nargs="*", default=["pd-g", "dnf"])
+    ap.add_argument("--probe-scale", type=float, default=0.1)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--json", default=None)
     args = ap.parse_args(argv)
@@ -101,9 +113,14 @@ def main(argv: list[str] | None = None) -> int:
     print("|---|---|---|---:|---:|---:|---|---|")
     for arm in args.arms:
         modes = arm_modes(arm)
-        for ctrl in args.controllers:
-            rigid, flex = (one_run(arm, ctrl, s, args.seed) for s in ("nominal", "flexible"))
+        runs = [(c, 1.0) for c in args.controllers]
+        runs += [("pd-g", args.probe_scale)] if args.probe_scale > 0 else []
+        for ctrl, scale in runs:
+            rigid, flex = (one_run(arm, ctrl, s, args.seed, scale) for s in ("nominal",
+                                                                             "flexible"))
+            rigid["scale"] = flex["scale"] = scale
             rows.append({"modes_hz": modes.tolist(), "rigid": rigid, "flexible": flex})
+            ctrl = ctrl if scale == 1.0 else f"{ctrl}×{scale:g}"
             print(f"| {arm} | {modes.min():.1f}–{modes.max():.1f} | {ctrl} | "
                   f"{_pct(rigid)} | {_pct(flex)} | {flex.get('peak_hz', float('nan')):.1f} | "
                   f"{flex['status']} | {_score(rigid)} → {_score(flex)} |", flush=True)

@@ -38,6 +38,7 @@ __all__ = [
     "best_of",
     "cells_of",
     "compare",
+    "is_oracle",
     "leaderboard_markdown",
     "leaderboard_tex",
     "sweep_table",
@@ -94,7 +95,7 @@ class Cell:
 
     def label(self) -> str:
         """The controller's name, with "(oracle)" for the exact-model ones."""
-        return self.controller + (" (oracle)" if self.controller in ORACLES else "")
+        return _labelled(self.controller)
 
     def score_text(self, digits: int = 3) -> str:
         """``mean [low, high]`` (or ``mean``), plus ``failed k/N`` when runs failed."""
@@ -106,6 +107,19 @@ class Cell:
             when = ", ".join(f"{t:.2f}" for t in self.diverged_at)
             text += f" · failed {self.failed}/{self.runs}" + (f" (t = {when} s)" if when else "")
         return text
+
+
+def is_oracle(name: str) -> bool:
+    """Whether ``name`` knows the plant's exact rigid-body model: in :data:`ORACLES`, or a
+    variant (``X+pred``, ``X+obs``) of one."""
+    from nfdi.bench.suite import variant_of
+
+    v = variant_of(name)
+    return name in ORACLES or (v is not None and v[0] in ORACLES)
+
+
+def _labelled(name: str) -> str:
+    return name + (" (oracle)" if is_oracle(name) else "")
 
 
 def cells_of(records: Iterable[dict[str, Any]]) -> list[Cell]:
@@ -180,7 +194,7 @@ def write_runs_csv(records: Sequence[dict[str, Any]], path: str | Path) -> Path:
 
 def _summary_row(c: Cell) -> dict[str, Any]:
     return {"arm": c.arm, "scenario": c.scenario, "delta": c.delta, "controller": c.controller,
-            "oracle": c.controller in ORACLES, "runs": c.runs, "failed": c.failed,
+            "oracle": is_oracle(c.controller), "runs": c.runs, "failed": c.failed,
             "score": c.score, "max_saturation": c.max_saturation,
             "worst_joint_rms": c.worst_joint_rms, "tracks": c.tracks}
 
@@ -284,8 +298,7 @@ def win_tie_loss(cells: Sequence[Cell], defaults: dict[str, float]) -> str:
                 res = compare(a, b)
                 tally[res] += 1
                 marks.append({"win": "W", "tie": "T", "loss": "L"}[res])
-            name = " / ".join(m + (" (oracle)" if m in ORACLES else "")
-                              for m in families[rival])
+            name = " / ".join(_labelled(m) for m in families[rival])
             out.append(f"| {name} | " + " | ".join(marks) +
                        f" | {tally['win']}/{tally['tie']}/{tally['loss']} |")
         out.append("")
@@ -316,7 +329,7 @@ def sweep_table(cells: Sequence[Cell]) -> str:
                 row.append(("diverged" if c.failed else f"{c.score.mean:.3g}") + mark)
                 if c.tracks:
                     best = d
-            label = ctrl + (" (oracle)" if ctrl in ORACLES else "")
+            label = _labelled(ctrl)
             out.append(f"| {label} | " + " | ".join(row) +
                        f" | {'none' if best is None else f'{best * 1e3:g} ms'} |")
         out.append("")

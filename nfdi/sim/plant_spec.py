@@ -98,12 +98,16 @@ class PlantSpec:
             object.__setattr__(self, name, vals)
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON description."""
-        return {"kind": self.kind, "integrator": self.integrator,
-                "joint_damping": list(self.joint_damping), "armature": list(self.armature),
-                "frictionloss": list(self.frictionloss),
-                "motor_inertia": list(self.motor_inertia),
-                "joint_stiffness": list(self.joint_stiffness)}
+        """JSON description (the flexible joints' fields only when set: a rigid plant's is as
+        before them)."""
+        doc: dict[str, Any] = {"kind": self.kind, "integrator": self.integrator,
+                               "joint_damping": list(self.joint_damping),
+                               "armature": list(self.armature),
+                               "frictionloss": list(self.frictionloss)}
+        if self.flexible:
+            doc.update(motor_inertia=list(self.motor_inertia),
+                       joint_stiffness=list(self.joint_stiffness))
+        return doc
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> PlantSpec:

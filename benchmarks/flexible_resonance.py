@@ -9,13 +9,13 @@ eigenvalues of [[K, −K], [−K, K]] against blockdiag(D(q_c), B), B and K of
 ``nominal`` and ``flexible`` scenarios (10 s, the bench's run spec) and the commanded torque's
 spectrum after the first second (Welch, 200 Hz for δ = 5 ms, each joint's mean removed,
 normalised by τ_max,l² and summed over the joints): the share of the torque's power in the
-10–30 Hz band, rigid against flexible, and the flexible run's spectral peak above 5 Hz. A run
+10–30 Hz band, rigid and flexible, the flexible run's 10–30 Hz power over the rigid run's, and
+the frequency above 5 Hz where the flexible spectrum's ratio to the rigid one peaks (where the
+springs add torque). A run
 that diverges is reported with its time and the spectrum of its steps before (if ≥ 1 s).
 
-At the suite's gains a light distal joint (UR5's wrist 3, Panda's joint 7) has k_p above its
-spring's K_l, and link-side feedback through a spring that soft diverges within 0.3 s; the
-*probe* row (``pd-g×s``, ``--probe-scale`` s, 0 to skip) runs PD+g at s times its gains (k_p
-and k_d), gentle enough to complete, so the resonance shows in a whole run's spectrum.
+The *probe* row (``pd-g×s``, ``--probe-scale`` s, 0 to skip) runs PD+g at s times its gains
+(k_p and k_d): a softer loop, for comparison.
 """
 
 from __future__ import annotations
@@ -94,7 +94,22 @@ def one_run(arm: str, controller: str, scenario: str, seed: int,
     row["band_share"] = float(p[band].sum() / p.sum())
     above = f > 5.0
     row["peak_hz"] = float(f[above][np.argmax(p[above])])
+    row["spectrum"] = [f.tolist(), p.tolist()]
     return row
+
+
+def flexible_over_rigid(rigid: dict[str, Any], flex: dict[str, Any]) -> dict[str, float]:
+    """The flexible run's torque spectrum over the rigid run's: its 10–30 Hz band power ratio
+    and the frequency (> 5 Hz) where the ratio peaks — where the springs add torque."""
+    if "spectrum" not in rigid or "spectrum" not in flex:
+        return {}
+    f, pr = (np.asarray(a) for a in rigid["spectrum"])
+    pf = np.asarray(flex["spectrum"][1])
+    band, above = (f >= BAND[0]) & (f <= BAND[1]), f > 5.0
+    ratio = pf / np.maximum(pr, 1e-300)
+    return {"band_ratio": float(pf[band].sum() / pr[band].sum()),
+            "ratio_peak_hz": float(f[above][np.argmax(ratio[above])]),
+            "ratio_peak": float(ratio[above].max())}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -109,8 +124,9 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     rows = []
     print("| arm | modes at q_c [Hz] | controller | 10–30 Hz share, rigid | flexible | "
-          "flexible peak [Hz] | flexible run | score rigid → flexible [rad] |")
-    print("|---|---|---|---:|---:|---:|---|---|")
+          "10–30 Hz power flexible / rigid | peak of flexible / rigid [Hz] | flexible run | "
+          "score rigid → flexible [rad] |")
+    print("|---|---|---|---:|---:|---:|---:|---|---|")
     for arm in args.arms:
         modes = arm_modes(arm)
         runs = [(c, 1.0) for c in args.controllers]
@@ -119,10 +135,14 @@ def main(argv: list[str] | None = None) -> int:
             rigid, flex = (one_run(arm, ctrl, s, args.seed, scale) for s in ("nominal",
                                                                              "flexible"))
             rigid["scale"] = flex["scale"] = scale
-            rows.append({"modes_hz": modes.tolist(), "rigid": rigid, "flexible": flex})
+            ratio = flexible_over_rigid(rigid, flex)
+            rows.append({"modes_hz": modes.tolist(), "rigid": rigid, "flexible": flex,
+                         **ratio})
             ctrl = ctrl if scale == 1.0 else f"{ctrl}×{scale:g}"
+            nan = float("nan")
             print(f"| {arm} | {modes.min():.1f}–{modes.max():.1f} | {ctrl} | "
-                  f"{_pct(rigid)} | {_pct(flex)} | {flex.get('peak_hz', float('nan')):.1f} | "
+                  f"{_pct(rigid)} | {_pct(flex)} | {ratio.get('band_ratio', nan):.3g} | "
+                  f"{ratio.get('ratio_peak_hz', nan):.1f} (×{ratio.get('ratio_peak', nan):.3g}) | "
                   f"{flex['status']} | {_score(rigid)} → {_score(flex)} |", flush=True)
     if args.json:
         with open(args.json, "w") as fh:
@@ -131,7 +151,7 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _pct(row: dict[str, Any]) -> str:
-    return "—" if "band_share" not in row else f"{row['band_share']:.2%}"
+    return "—" if "band_share" not in row else f"{row['band_share']:.3g}"
 
 
 def _score(row: dict[str, Any]) -> str:

@@ -23,8 +23,10 @@ from nfdi.errors import ConfigError
 __all__ = [
     "EFFORT_LIMITS",
     "ENCODER_COUNTS",
+    "FLEXIBLE_DAMPING",
     "FLEXIBLE_FREQUENCY",
-    "FLEXIBLE_MOTOR_RATIO",
+    "FLEXIBLE_MEASURED_SIDE",
+    "FLEXIBLE_MOTOR_FLOOR",
     "LATENCIES",
     "LEGACY_SCENARIOS",
     "NOISE_Q",
@@ -49,8 +51,12 @@ NOISE_QD = math.sqrt(2.0) * NOISE_Q / 0.005
 LATENCIES: dict[str, float] = {"latency-1ms": 0.001, "latency-2ms": 0.002, "latency-5ms": 0.005}
 #: N, counts per revolution of the ``encoder`` scenario's joint encoders.
 ENCODER_COUNTS = 2**16
-#: f_l (Hz) of the ``flexible`` scenario's joints, and B_l / D_ll(q_c).
-FLEXIBLE_FREQUENCY, FLEXIBLE_MOTOR_RATIO = 20.0, 0.2
+#: The ``flexible`` scenario's joints: f_l (Hz); B_l = max(D_ll(q_c), β max_j D_jj(q_c)) with
+#: β = FLEXIBLE_MOTOR_FLOOR (a gear-motor's reflected inertia N² J_rotor is of the order of a
+#: link's and exceeds a distal link's: the floor keeps the light wrists' B_l at 5 % of the
+#: arm's heaviest joint); ζ_l of the springs' structural damping; the side the sensors read.
+FLEXIBLE_FREQUENCY, FLEXIBLE_MOTOR_FLOOR, FLEXIBLE_DAMPING = 20.0, 0.05, 0.05
+FLEXIBLE_MEASURED_SIDE = "motor"
 MUJOCO_ARMATURE, MUJOCO_DAMPING = 0.01, 0.1
 #: τ_max (N·m) the suite uses in place of an arm's URDF efforts (``Scenario.effort_limit``):
 #: so100's URDF says 35 N·m on every joint, its STS3215 servos give ≈ 3 N·m (30 kg·cm at
@@ -98,10 +104,13 @@ SCENARIO_TABLE: tuple[Stress, ...] = (
            "better of X and X+obs", f"N = 2^{int(math.log2(ENCODER_COUNTS))} counts/rev "
            f"(Δ = {2 * math.pi / ENCODER_COUNTS:.3g} rad)"),
     Stress("flexible", "nominal on flexible joints (Pinocchio plant only): a motor of inertia "
-           "B_l behind a spring K_l on every joint; the controllers command the motor torque "
-           "and measure the link side q, q̇; none knows B or K",
-           f"B_l = {FLEXIBLE_MOTOR_RATIO:g} D_ll(q_c), K_l such that "
-           f"√(K_l/B_l + K_l/D_ll(q_c)) / 2π = {FLEXIBLE_FREQUENCY:g} Hz"),
+           "B_l behind a spring K_l with a parallel damper c_l on every joint; the controllers "
+           "command the motor torque and measure the motor side θ, θ̇ (encoders before the "
+           "gear, collocated); the score is the link's q; none knows B, K or c",
+           f"B_l = max(D_ll(q_c), {FLEXIBLE_MOTOR_FLOOR:g} max_j D_jj(q_c)), K_l such that "
+           f"√(K_l/B_l + K_l/D_ll(q_c)) / 2π = {FLEXIBLE_FREQUENCY:g} Hz, "
+           f"c_l = 2 ζ √(K_l μ_l) with ζ = {FLEXIBLE_DAMPING:g}, "
+           "μ_l = B_l D_ll / (B_l + D_ll)"),
     Stress("delta-sweep", "nominal at other control periods, gains re-derived by the rule at "
            "each δ", "δ ∈ {1, 2, 5, 10, 20} ms"),
     Stress("mujoco", "nominal on MuJoCo (RK4 at 1 ms) with armature and damping on every "
@@ -184,12 +193,14 @@ def plant_options(robot: Any, name: str) -> dict[str, Any]:
                 "joint_damping": [MUJOCO_DAMPING]}
     if name == "flexible":
         B, K, _ = flexible_joints(robot)
-        return {"kind": "pinocchio", "motor_inertia": B.tolist(), "joint_stiffness": K.tolist()}
+        return {"kind": "pinocchio", "motor_inertia": B.tolist(), "joint_stiffness": K.tolist(),
+                "spring_damping": FLEXIBLE_DAMPING, "measured_side": FLEXIBLE_MEASURED_SIDE}
     return {"kind": "pinocchio"}
 
 
 def flexible_joints(robot: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(B, K, D_diag) of the ``flexible`` scenario on ``robot``: B_l = 0.2 D_ll(q_c) and K_l
+    """(B, K, D_diag) of the ``flexible`` scenario on ``robot``: B_l = max(D_ll(q_c),
+    0.05 max_j D_jj(q_c)) and K_l
     putting one joint's resonance √(K_l/B_l + K_l/D_ll(q_c)) / 2π at 20 Hz
     (:func:`nfdi.sim.flexible_plant.stiffness_for`), q_c the ArmSetup's reference centre."""
     return _flexible_joints(robot)
@@ -201,5 +212,5 @@ def _flexible_joints(robot: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     from nfdi.study.setup import ArmSetup
 
     D = np.diag(robot.inertia(ArmSetup(robot).centre)).copy()
-    B = FLEXIBLE_MOTOR_RATIO * D
+    B = np.maximum(D, FLEXIBLE_MOTOR_FLOOR * D.max())
     return B, stiffness_for(FLEXIBLE_FREQUENCY, B, D), D

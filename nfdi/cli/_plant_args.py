@@ -59,6 +59,12 @@ def add_plant_arguments(p: argparse.ArgumentParser) -> None:
                        help=f"Pinocchio plant: flexible joints, {name.replace('-', ' ')} "
                        f"[{unit}] unknown to the controller (give both; one value, or one "
                        "per joint)")
+    g.add_argument("--spring-damping", type=float, default=0.05, metavar="ZETA",
+                   help="flexible joints: ζ of each spring's structural damping, a fraction of "
+                   "critical damping of its two-mass mode (default 0.05)")
+    g.add_argument("--measured-side", choices=("motor", "link"), default="motor",
+                   help="flexible joints: the sensors read the motor side θ, θ̇ (default: "
+                   "encoders before the gear) or the link side q, q̇")
 
 
 def plant_spec(args: argparse.Namespace) -> Any:
@@ -67,4 +73,5 @@ def plant_spec(args: argparse.Namespace) -> Any:
 
     return PlantSpec(args.plant, args.integrator or "", joint_damping=args.joint_damping,
                      armature=args.armature, frictionloss=args.frictionloss,
-                     motor_inertia=args.motor_inertia, joint_stiffness=args.joint_stiffness)
+                     motor_inertia=args.motor_inertia, joint_stiffness=args.joint_stiffness,
+                     spring_damping=args.spring_damping, measured_side=args.measured_side)

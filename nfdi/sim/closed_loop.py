@@ -277,6 +277,7 @@ class _Run(Recording):
         self.noisy = bool(np.any(self.noise > 0))
         self.effort = sc.effort_limits(self.robot.effort_limit)
         self.clip = sc.saturate and bool(np.any(np.isfinite(self.effort)))
+        self.sensed = getattr(self.plant, "sensed", None)  # (q, v) → what the sensors read
         self.sensor = (None if sc.encoder is None
                        else EncoderSensor(sc.encoder, self.robot, sc.delta))
         self.seg = 0  # the schedule segment of the current plant step
@@ -291,6 +292,8 @@ class _Run(Recording):
         the sensor differences in order."""
         q = self.q_now if q is None else q
         v = self.v_now if v is None else v
+        if self.sensed is not None:  # flexible joints: the side the sensors read
+            q, v = self.sensed(q, v)
         y = np.concatenate([q, v] if self.sensor is None else self.sensor.read(q, v))
         if self.noisy:
             y += self.noise * self.rng.standard_normal(2 * self.n)

@@ -1,22 +1,27 @@
-"""A plant with flexible joints: a motor inertia and a spring between every motor and its link.
+"""A plant with flexible joints: a motor inertia and a damped spring between every motor and
+its link.
 
 docs/src/theory.md §9.11. Each joint l has a motor of inertia B_l (kg·m², reflected through
-the gear) joined to its link by a torsional spring of stiffness K_l (N·m/rad), the reduced
-model of an elastic (e.g. harmonic-drive) joint:
+the gear) joined to its link by a torsional spring of stiffness K_l (N·m/rad) with a damper
+c_l (N·m·s/rad) in parallel (the structural damping of the gear), the reduced model of an
+elastic (e.g. harmonic-drive) joint:
 
-    D(q) q̈ + C(q, q̇) q̇ + g(q) = K (θ − q)        (link side, Pinocchio's ABA)
-    B θ̈ + K (θ − q) = τ                           (motor side)
+    D(q) q̈ + C(q, q̇) q̇ + g(q) = σ                 (link side, Pinocchio's ABA)
+    B θ̈ + σ = τ                                   (motor side)
+    σ = K (θ − q) + c (θ̇ − q̇)                      (the spring's torque)
 
-with θ the motor positions (link units). The command τ is the **motor** torque; the plant
-reports the **link** side (q, q̇) — what the controller measures and what the score is
-against. One joint alone with D_ll frozen at q_c resonates at
+with θ the motor positions (link units). The command τ is the **motor** torque. The record
+and the score are the **link** side (q, q̇); the sensors read the motor side (θ, θ̇: an
+encoder before the gear, collocated with τ) or, with ``measured_side="link"``, the link side
+(:meth:`FlexibleJointPlant.sensed`). One joint alone with D_ll frozen at q_c resonates at
 
-    f_l = √(K_l / B_l + K_l / D_ll(q_c)) / 2π,
+    f_l = √(K_l / B_l + K_l / D_ll(q_c)) / 2π = √(K_l / μ_l) / 2π,   μ_l = B_l D_ll / (B_l + D_ll),
 
-and a rigid arm is the limit K → ∞ with B → 0. No controller knows B or K. The state
-[q; q̇; θ; θ̇] is integrated with classical RK4 at the plant step h, τ held; a run starts with
-the springs holding gravity, θ(0) = q(0) + K⁻¹ g(q(0)), θ̇(0) = q̇(0). Joint friction and
-batched runs (``simulate_many``) are refused by name.
+and c_l = 2 ζ_l √(K_l μ_l) gives that mode the damping ratio ζ_l (``spring_damping``), μ_l
+taken at the run's q(0). A rigid arm is the limit K → ∞ with B → 0. No controller knows B, K
+or c. The state [q; q̇; θ; θ̇] is integrated with classical RK4 at the plant step h, τ held; a
+run starts with the springs holding gravity, θ(0) = q(0) + K⁻¹ g(q(0)), θ̇(0) = q̇(0). Joint
+friction and batched runs (``simulate_many``) are refused by name.
 """
 
 from __future__ import annotations
@@ -42,16 +47,23 @@ class FlexibleJointPlant:
         robot: the arm's link side (a :class:`~nfdi.Robot`).
         motor_inertia: B_l in kg·m² (> 0), one value or one per joint.
         joint_stiffness: K_l in N·m/rad (> 0), one value or one per joint.
+        spring_damping: ζ_l ≥ 0 of every spring's two-mass mode (default 0.05).
+        measured_side: ``"motor"`` (θ, θ̇; the default) or ``"link"`` (q, q̇): what
+            :meth:`sensed` gives the controller.
     """
 
     def __init__(self, robot: Robot, motor_inertia: tuple[float, ...],
-                 joint_stiffness: tuple[float, ...]) -> None:
+                 joint_stiffness: tuple[float, ...], spring_damping: float = 0.05,
+                 measured_side: str = "motor") -> None:
         n = robot.n
         self.robot = robot
         self.B = _per_joint("motor_inertia (B)", motor_inertia, n)  # B
         self.K = _per_joint("joint_stiffness (K)", joint_stiffness, n)  # K
         self.spec = PlantSpec("pinocchio", motor_inertia=tuple(self.B),
-                              joint_stiffness=tuple(self.K))
+                              joint_stiffness=tuple(self.K), spring_damping=spring_damping,
+                              measured_side=measured_side)
+        self.zeta = self.spec.spring_damping  # ζ
+        self.c = np.zeros(n)  # c, set at reset from D(q(0))
         self.applied_friction = np.zeros(n)
         self._h = 0.0
         self._x = np.zeros(4 * n)
@@ -72,6 +84,15 @@ class FlexibleJointPlant:
         q, v = np.array(x0[:n], dtype=float), np.array(x0[n:], dtype=float)
         self._x = np.concatenate([q, v, q + self.robot.gravity(q) / self.K, v])
         self._h = scenario.plant_step
+        D = np.diag(self.robot.inertia(q))
+        self.c = 2.0 * self.zeta * np.sqrt(self.K * self.B * D / (self.B + D))  # c = 2ζ√(Kμ)
+
+    def sensed(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """What the joint sensors read now: the motor's (θ, θ̇) (``measured_side="motor"``)
+        or the link's (q, q̇) given (``"link"``)."""
+        if self.spec.measured_side == "link":
+            return q, v
+        return self.motor_state
 
     def advance(self, tau: np.ndarray, steps: int, robot: Robot) -> tuple[np.ndarray, np.ndarray]:
         """``steps`` RK4 steps under the motor torque τ held; returns the link's (q, q̇)."""
@@ -87,10 +108,11 @@ class FlexibleJointPlant:
         return x[:n].copy(), x[n:2 * n].copy()
 
     def _rate(self, robot: Robot, x: np.ndarray, tau: np.ndarray) -> np.ndarray:
-        """ẋ = [q̇; q̈; θ̇; θ̈] with q̈ = ABA(q, q̇, K(θ − q)), θ̈ = B⁻¹(τ − K(θ − q))."""
+        """ẋ = [q̇; q̈; θ̇; θ̈] with q̈ = ABA(q, q̇, σ), θ̈ = B⁻¹(τ − σ),
+        σ = K(θ − q) + c(θ̇ − q̇)."""
         n = robot.n
         q, v, theta, omega = x[:n], x[n:2 * n], x[2 * n:3 * n], x[3 * n:]
-        spring = self.K * (theta - q)
+        spring = self.K * (theta - q) + self.c * (omega - v)  # σ
         return np.concatenate([v, robot.aba(q, v, spring), omega, (tau - spring) / self.B])
 
 

@@ -70,7 +70,8 @@ def build_plant(spec: PlantSpec, robot: Robot) -> Plant:
     if spec.flexible:
         from nfdi.sim.flexible_plant import FlexibleJointPlant
 
-        return FlexibleJointPlant(robot, spec.motor_inertia, spec.joint_stiffness)
+        return FlexibleJointPlant(robot, spec.motor_inertia, spec.joint_stiffness,
+                                  spec.spring_damping, spec.measured_side)
     from nfdi.sim.pinocchio_plant import PinocchioPlant
 
     return PinocchioPlant(robot)

@@ -42,6 +42,12 @@ class PlantSpec:
             one per joint; both empty (the default): rigid joints. Unknown to the controllers;
             the MuJoCo plant refuses them.
         joint_stiffness: K_l in N·m/rad (with ``motor_inertia``).
+        spring_damping: ζ_l, the structural damping of each spring as a fraction of critical
+            damping of its two-mass mode (a damper c_l = 2 ζ_l √(K_l μ_l) in parallel with K_l,
+            μ_l = B_l D_ll / (B_l + D_ll)); default 0.05. Flexible joints only.
+        measured_side: what the joint sensors read on flexible joints: ``"motor"`` (the
+            default: the motor's θ, θ̇ — an encoder before the gear, collocated with the
+            torque) or ``"link"`` (the link's q, q̇). Flexible joints only.
     """
 
     kind: str = "pinocchio"
@@ -51,6 +57,8 @@ class PlantSpec:
     frictionloss: tuple[float, ...] = (0.0,)
     motor_inertia: tuple[float, ...] = ()  # B (flexible joints)
     joint_stiffness: tuple[float, ...] = ()  # K
+    spring_damping: float = 0.05  # ζ
+    measured_side: str = "motor"
 
     def __post_init__(self) -> None:
         if self.kind not in PLANT_KINDS:
@@ -96,6 +104,18 @@ class PlantSpec:
             if not all(v > 0 for v in vals):
                 raise ConfigError(f"plant option {name} must be > 0 on every joint, got {vals}")
             object.__setattr__(self, name, vals)
+        self._check_spring_options()
+
+    def _check_spring_options(self) -> None:
+        """spring_damping ζ finite and ≥ 0; measured_side "motor" or "link"."""
+        zeta = float(self.spring_damping)
+        if not (zeta >= 0 and zeta < float("inf")):
+            raise ConfigError(f"plant option spring_damping (ζ of the flexible joints' springs) "
+                              f"must be finite and ≥ 0, got {self.spring_damping!r}")
+        object.__setattr__(self, "spring_damping", zeta)
+        if self.measured_side not in ("motor", "link"):
+            raise ConfigError("plant option measured_side (what the flexible joints' sensors "
+                              f"read) must be 'motor' or 'link', got {self.measured_side!r}")
 
     def to_dict(self) -> dict[str, Any]:
         """JSON description (the flexible joints' fields only when set: a rigid plant's is as
@@ -106,7 +126,8 @@ class PlantSpec:
                                "frictionloss": list(self.frictionloss)}
         if self.flexible:
             doc.update(motor_inertia=list(self.motor_inertia),
-                       joint_stiffness=list(self.joint_stiffness))
+                       joint_stiffness=list(self.joint_stiffness),
+                       spring_damping=self.spring_damping, measured_side=self.measured_side)
         return doc
 
     @classmethod

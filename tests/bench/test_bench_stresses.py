@@ -36,15 +36,17 @@ def test_stresses_are_physical_and_the_same_for_every_controller():
 
 
 def test_flexible_scenario_puts_every_joint_at_twenty_hertz():
-    """The Pinocchio plant with motors B = 0.2 D_ll(q_c) behind springs at 20 Hz; the
-    controller is the rigid one (it knows neither B nor K)."""
+    """The Pinocchio plant with motors B_l = max(D_ll(q_c), 0.05 max_j D_jj(q_c)) behind
+    springs at 20 Hz damped at ζ = 0.05, sensed on the motor side; the controller is the rigid
+    one (it knows neither B nor K)."""
     from nfdi.sim.flexible_plant import FlexibleJointPlant, resonance_hz
     from nfdi.study.setup import ArmSetup
 
     arm, _, ctrl, plant = _built("flexible")
     assert isinstance(plant, FlexibleJointPlant)
     D = np.diag(arm.robot.inertia(ArmSetup(arm.robot).centre))
-    np.testing.assert_allclose(plant.B, 0.2 * D, rtol=1e-12)
+    np.testing.assert_allclose(plant.B, np.maximum(D, 0.05 * D.max()), rtol=1e-12)
+    assert plant.spec.spring_damping == 0.05 and plant.spec.measured_side == "motor"
     np.testing.assert_allclose(resonance_hz(plant.B, plant.K, D), 20.0, rtol=1e-12)
     assert ctrl.robot.fingerprint == _built("nominal")[2].robot.fingerprint
 

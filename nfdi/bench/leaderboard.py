@@ -11,9 +11,9 @@ DNF against a baseline, per (arm, scenario): **win** when DNF's interval lies en
 the baseline's, **loss** when entirely above, **tie** when they overlap (a point counts as a
 zero-width interval); a failed cell loses to one that did not fail, two failed cells tie.
 Where a scenario has a controller's variant (``X+pred`` in the latency scenarios, ``X+obs``
-in ``encoder``: :func:`nfdi.bench.suite.variant_of`), each side counts the better of X and its
-variants (:func:`best_of`; the DNF's side too, ``dnf`` / ``dnf+pred``), and the row is named
-for both.
+and ``dnf-raw`` in ``encoder``: :func:`nfdi.bench.suite.variant_of`), each side counts the
+better of X and its variants (:func:`best_of`; the DNF's side too, ``dnf`` / ``dnf+pred``, or
+``dnf`` / ``dnf+obs`` / ``dnf-raw``), and the row is named for both.
 
 A controller *tracks* a cell when every run completed, saturated at most 20 % of its steps
 after the first second, and had an RMS error ≤ :data:`TRACK_BAND` on every joint.
@@ -354,7 +354,9 @@ def leaderboard_markdown(cells: Sequence[Cell], defaults: dict[str, float], *,
              "## Win / tie / loss of DNF\n",
              "W: DNF's interval entirely below the baseline's; L: entirely above; T: they "
              "overlap. A diverged cell loses to one that did not diverge. A row `X / X+pred` "
-             "(`X / X+obs`) counts the better of the two on each arm, and so does DNF's side.\n",
+             "(`X / X+obs`) counts the better of the two on each arm, and so does DNF's side "
+             "(in encoder: dnf, its default with the velocity estimate, dnf+obs and dnf-raw, "
+             "without it).\n",
              win_tie_loss(cells, defaults), "## Rankings\n", ranked_tables(cells, defaults),
              "## Scenarios\n", scenario_table_markdown() + "\n"]
     sweep = sweep_table(cells)

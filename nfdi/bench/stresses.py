@@ -100,8 +100,9 @@ SCENARIO_TABLE: tuple[Stress, ...] = (
            "suites' delay", "L = δ"),
     Stress("encoder", "nominal sensed by joint encoders: positions quantized, velocity the "
            "backward difference of the quantized positions over the controller's own δ (0 at "
-           "k = 0); X+obs rows run the velocity estimate on their own model; W/T/L counts the "
-           "better of X and X+obs", f"N = 2^{int(math.log2(ENCODER_COUNTS))} counts/rev "
+           "k = 0); X+obs rows run the velocity estimate on their own model (the DNF's default "
+           "runs it: dnf-raw is the DNF without); W/T/L counts the better of X and X+obs "
+           "(dnf and dnf-raw)", f"N = 2^{int(math.log2(ENCODER_COUNTS))} counts/rev "
            f"(Δ = {2 * math.pi / ENCODER_COUNTS:.3g} rad)"),
     Stress("flexible", "nominal on flexible joints (Pinocchio plant only): a motor of inertia "
            "B_l behind a spring K_l with a parallel damper c_l on every joint; the controllers "

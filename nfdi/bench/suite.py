@@ -14,7 +14,8 @@ same physical stress for every controller — name, definition in physical units
 rendered by :func:`~nfdi.bench.stresses.scenario_table_markdown` into the leaderboard. A
 registered ``X+pred`` alias (X told the scenario's latency: the state predictor on its own
 model) runs only in the latency scenarios, an ``X+obs`` alias (X with the velocity estimate)
-only in ``encoder``; the default controller list adds every such alias of a listed X, and the
+and ``dnf-raw`` (the DNF without the estimate its default runs on an encoder) only in
+``encoder``; the default controller list adds every such alias of a listed X, and the
 leaderboard counts the better of X and its variant (:mod:`nfdi.bench.leaderboard`).
 
 Seeds: the model perturbation (priors, perturbed models: 50 %) and the noise draw; a
@@ -67,8 +68,11 @@ CONTROLLERS: tuple[str, ...] = (
 #: δ of the sweep (s).
 DELTAS: tuple[float, ...] = (0.001, 0.002, 0.005, 0.01, 0.02)
 DURATION = 10.0
-#: Variant suffixes and the scenarios their rows run in (any registered ``X+pred`` / ``X+obs``).
-VARIANT_SCENARIOS: dict[str, tuple[str, ...]] = {"+pred": tuple(LATENCIES), "+obs": ("encoder",)}
+#: Variant suffixes and the scenarios their rows run in (any registered ``X+pred`` / ``X+obs`` /
+#: ``X-raw``; ``dnf-raw``, the DNF without the velocity estimate its default runs on an
+#: encoder, is the encoder scenario's "without" for the DNF).
+VARIANT_SCENARIOS: dict[str, tuple[str, ...]] = {"+pred": tuple(LATENCIES), "+obs": ("encoder",),
+                                                 "-raw": ("encoder",)}
 QUICK = {"arms": ("two_link", "ur5", "panda"), "controllers": ("dnf", "ct-perturbed", "pd-g"),
          "scenarios": ("nominal", "payload"), "seeds": 2, "duration": 3.0}
 
@@ -177,7 +181,7 @@ def _cell(arm: str, ctrl: str, scen: str, k: int, T: float) -> list[BenchSpec]:
 
     variant = variant_of(ctrl)
     if variant is not None and scen not in VARIANT_SCENARIOS[variant[1]]:
-        return []  # X+pred in the latency scenarios only, X+obs in encoder only
+        return []  # X+pred in the latency scenarios only, X+obs and X-raw in encoder only
     seeds: Iterable[int | None] = range(k) if (is_seeded(ctrl) or scen == "noise") else [None]
     own = default_delta_of(arm)
     if scen != "delta-sweep":
@@ -189,8 +193,8 @@ def _cell(arm: str, ctrl: str, scen: str, k: int, T: float) -> list[BenchSpec]:
 
 # ---------------------------------------------------------------------- variants
 def variant_of(name: str) -> tuple[str, str] | None:
-    """(X, suffix) of a variant name ``X+pred`` / ``X+obs`` (:data:`VARIANT_SCENARIOS`), else
-    None."""
+    """(X, suffix) of a variant name ``X+pred`` / ``X+obs`` / ``X-raw``
+    (:data:`VARIANT_SCENARIOS`), else None."""
     for suffix in VARIANT_SCENARIOS:
         if name.endswith(suffix) and len(name) > len(suffix):
             return name[:-len(suffix)], suffix
@@ -198,8 +202,8 @@ def variant_of(name: str) -> tuple[str, str] | None:
 
 
 def with_variants(controllers: Sequence[str]) -> tuple[str, ...]:
-    """``controllers`` followed by every registered variant (``X+pred``, ``X+obs``) of one of
-    them, in registration order."""
+    """``controllers`` followed by every registered variant (``X+pred``, ``X+obs``, ``X-raw``)
+    of one of them, in registration order."""
     from nfdi.study.registry import available_controllers
 
     listed = tuple(controllers)

@@ -59,16 +59,17 @@ def test_so100_saturates_at_its_servos_torque():
 
 
 def test_variants_run_only_in_their_scenarios():
-    """X+pred rows in the latency scenarios only, X+obs rows in encoder only; the default
-    controller list adds every registered variant of a listed controller."""
+    """X+pred rows in the latency scenarios only, X+obs and dnf-raw rows in encoder only; the
+    default controller list adds every registered variant of a listed controller."""
     from nfdi.bench.suite import with_variants
 
     names = with_variants(("dnf", "pd-g"))
     assert {"dnf+pred", "dnf+obs", "pd-g+pred", "pd-g+obs"} <= set(names)
-    assert "dnf-raw" not in names
+    assert "dnf-raw" in names  # the DNF without the estimate its default runs on an encoder
     specs = plan(["two_link"], names, ["nominal", "latency-2ms", "encoder"], 1, duration=1.0)
     where = {(s.controller, s.scenario) for s in specs}
     assert ("dnf+pred", "latency-2ms") in where and ("pd-g+obs", "encoder") in where
+    assert {s for c, s in where if c == "dnf-raw"} == {"encoder"}
     assert not {(c, s) for c, s in where if c.endswith("+pred") and s != "latency-2ms"}
     assert not {(c, s) for c, s in where if c.endswith("+obs") and s != "encoder"}
     full = plan(["two_link"], scenarios=["latency-5ms"], seeds=1)
@@ -102,6 +103,19 @@ def test_win_tie_loss_counts_the_better_of_x_and_its_variant():
     assert "dnf+pred |" not in text  # no row of its own
     worse = [c for c in cells if c.controller != "dnf+pred"]
     assert "| slotine-li / slotine-li+pred | L | 0/0/1 |" in win_tie_loss(worse, {"ur5": 0.005})
+
+
+def test_encoder_counts_the_better_of_dnf_and_dnf_raw():
+    """In encoder the DNF's side is the better of dnf (its estimate) and dnf-raw (without)."""
+    from nfdi.bench.leaderboard import _families
+
+    fam = _families({"dnf", "dnf+obs", "dnf-raw", "slotine-li", "slotine-li+obs"})
+    assert fam["dnf"] == ["dnf", "dnf+obs", "dnf-raw"] and "dnf-raw" not in fam
+    cells = [_cell("encoder", "dnf", [3.0, 3.1, 3.2]),
+             _cell("encoder", "dnf-raw", [1.0, 1.1, 1.2]),
+             _cell("encoder", "slotine-li", [2.0, 2.1, 2.2])]
+    text = win_tie_loss(cells, {"ur5": 0.005})
+    assert "DNF: the better of dnf, dnf-raw" in text and "| slotine-li | W | 1/0/0 |" in text
 
 
 def test_old_delay_folders_still_report(tmp_path):

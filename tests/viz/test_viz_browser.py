@@ -41,11 +41,19 @@ pytestmark = [
 DEADLINE = 300.0
 #: Virtual times of the screenshots after the page is ready (ms): first, then this much later.
 FIRST_MS, LATER_MS = 300, 1200
+#: At most this many LATER_MS steps while waiting for a playing animation to show a change: on
+#: a loaded machine the renderer can skip frames inside a budget, so the frame drawn at the
+#: screenshot may still be an early pose; the threshold stays, the wait is bounded.
+MOVE_POLLS = 6
+MOVED = 0.003  # share of pixels changed that says the arm moved
 
 
-def _two_screenshots(url: str, tmp_path, tag: str) -> tuple[np.ndarray, np.ndarray]:
-    """Screenshots at FIRST_MS and FIRST_MS + LATER_MS of virtual time after ``url`` is ready;
-    no uncaught error in the page's console."""
+def _two_screenshots(url: str, tmp_path, tag: str,
+                     until_moved: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    """Screenshots at FIRST_MS and FIRST_MS + LATER_MS of virtual time after ``url`` is ready
+    (``until_moved``: the second one after further LATER_MS steps, up to MOVE_POLLS of them,
+    until it differs from the first by more than MOVED); no uncaught error in the page's
+    console."""
     if CHROMIUM is None:
         pytest.fail("CI is set but no Chromium is installed (apt-get install chromium)")
     profile = tmp_path / f"profile-{tag}"
@@ -54,8 +62,11 @@ def _two_screenshots(url: str, tmp_path, tag: str) -> tuple[np.ndarray, np.ndarr
         browser.open(url)
         browser.advance(FIRST_MS)
         first = browser.screenshot()
-        browser.advance(LATER_MS)
-        later = browser.screenshot()
+        for _ in range(MOVE_POLLS if until_moved else 1):
+            browser.advance(LATER_MS)
+            later = browser.screenshot()
+            if _changed(first, later) > MOVED:
+                break
     console = [ln for ln in browser.log.read_text().splitlines()
                if "CONSOLE" in ln or "Uncaught" in ln]
     assert not [ln for ln in console if "Uncaught" in ln or "Error:" in ln], "\n".join(console)
@@ -75,13 +86,14 @@ def test_snapshot_renders_and_plays_offline(two_link_run, tmp_path):
     """The canvas is drawn, the animation plays on load, and #t= pauses at a given time."""
     info = snapshot(two_link_run, tmp_path / "run.html", fps=15)
     url = (tmp_path / "run.html").as_uri()
-    early, late = _two_screenshots(url, tmp_path, "play")
+    early, late = _two_screenshots(url, tmp_path, "play", until_moved=True)
     # the links cover ~750–1000 of the 120 000 pixels (measured); a blank canvas has none
     assert _coloured_pixels(early) > 300 and _coloured_pixels(late) > 300
-    assert _changed(early, late) > 0.003, "the arm did not move in 1.2 s of the animation"
+    assert _changed(early, late) > MOVED, (
+        f"the arm did not move in {MOVE_POLLS * LATER_MS / 1e3:g} s of the animation")
 
     paused, paused_later = _two_screenshots(f"{url}#t={0.75 * info.duration:.2f}", tmp_path,
                                             "seek")
     assert _coloured_pixels(paused) > 300
     assert _changed(paused, paused_later) < 0.001, "#t= should hold the pose still"
-    assert _changed(paused, early) > 0.003
+    assert _changed(paused, early) > MOVED

@@ -11,7 +11,17 @@ wall / floor (target ≤ 3 with the cheap controller). The same ratios in CPU ti
 figure. It also times the RK4 loop alone (no controller) and the controllers' own step time
 (from the Result). Against VM noise each run also gets its own floor, from the t_aba
 measured just before and after it; the median and spread (max − min) of those per-run ratios
-are printed beside the pooled ratios. Writes ``benchmarks/results/simulate.json``.
+are printed beside the pooled ratios.
+
+The loop's own cost: per controller step, the CPU time of ``simulate`` minus that of the RK4
+loop alone minus that of the controller's steps alone (the same controller stepped, outside
+the loop, on the run's recorded states and references: ``step alone``) — what measuring,
+checking, saturating, recording and the diagnostics cost. Measured on experiment 1 with the
+DNF and on Panda-7 (``ArmSetup("panda")``, the DNF, 2 s at δ = 5 ms, RK4 at 1 ms), the
+median of the repeats (each repeat gives one difference). Beside it, the steadier figure: the
+same run replayed (``ReplayPlant``: the recorded states instead of the RK4, so the controller
+sees the same states and the record comes out the same) minus the steps alone. Writes
+``benchmarks/results/simulate.json`` (``--out``: elsewhere).
 """
 
 from __future__ import annotations
@@ -29,7 +39,7 @@ import numpy as np
 from nfdi import Robot
 from nfdi.control.baselines.pd import PDGravityController
 from nfdi.sim import paper_experiment, simulate
-from nfdi.sim.pinocchio_plant import rk4
+from nfdi.sim.pinocchio_plant import PinocchioPlant, rk4
 
 RESULTS = Path(__file__).resolve().parent / "results" / "simulate.json"
 TARGET = 3.0
@@ -70,11 +80,102 @@ def make_dnf():
     return lambda: DNFController(model, priors)
 
 
+def time_rk4_periods(robot: Robot, x0: np.ndarray, periods: int, substeps: int,
+                     h: float) -> float:
+    """CPU seconds of the bare RK4 loop: ``periods`` calls of ``substeps`` steps at ``h``."""
+    n = robot.n
+    q, v, tau = x0[:n].copy(), x0[n:].copy(), np.zeros(n)
+    c0 = time.process_time()
+    for _ in range(periods):
+        q, v = rk4(robot.aba, q, v, tau, h, substeps)
+    return time.process_time() - c0
+
+
+def time_steps_alone(controller, result) -> float:
+    """CPU seconds of ``controller``'s steps alone on the recorded states and references of
+    ``result`` (the reference it was given: the soft start's blend where there is one)."""
+    x = np.concatenate([result.q, result.qd], axis=1)
+    q_r = result.q_d if result.q_blend is None else result.q_blend
+    qd_r = result.qd_d if result.qd_blend is None else result.qd_blend
+    xd = np.concatenate([q_r, qd_r], axis=1)
+    u, sat = result.u, result.saturated
+    controller.reset(x[0].copy(), xd[0].copy())
+    step, applied = controller.step, controller.notify_applied
+    c0 = time.process_time()
+    for k in range(u.shape[0]):
+        step(k, x[k].copy(), xd[k].copy(), xd[k + 1].copy(), None)
+        applied(u[k], bool(sat[k]))
+    return time.process_time() - c0
+
+
+class ReplayPlant(PinocchioPlant):
+    """A plant that replays a finished run's states (x(k+1) at the end of period k) instead
+    of integrating: ``simulate`` on it repeats that run's loop, controller and record (the
+    same states reach the controller) without the RK4, so the loop's own cost is measured
+    without the plant's noise."""
+
+    def __init__(self, robot: Robot, result) -> None:
+        super().__init__(robot)
+        self._states = list(zip(result.q[1:], result.qd[1:], strict=True))
+        self._done = 0  # plant steps so far
+
+    def reset(self, x0: np.ndarray, scenario) -> None:
+        super().reset(x0, scenario)
+        self._substeps, self._done = scenario.substeps, 0
+
+    def advance(self, tau: np.ndarray, steps: int, robot: Robot):
+        self._done += steps
+        if self._done % self._substeps == 0:
+            self._q, self._v = self._states[self._done // self._substeps - 1]
+        return self._q, self._v
+
+
+def loop_rest_setups():
+    """(label, plant, scenario, controller factory) of the loop-cost measurement."""
+    from nfdi.study import ArmSetup
+
+    setups = []
+    dnf = make_dnf()
+    if dnf is not None:
+        setups.append(("two_link exp1 [dnf]", Robot.two_link(), paper_experiment(1), dnf))
+    panda = ArmSetup("panda")
+    panda.controller("dnf", seed=0)  # extraction outside the timing
+    setups.append(("panda 2 s [dnf]", panda.robot, panda.scenario(2.0),
+                   lambda: panda.controller("dnf", seed=0)))
+    return setups
+
+
+def time_loop_rest(label, plant, scenario, make) -> dict[str, float]:
+    """One repeat: CPU seconds of simulate, the RK4 loop alone, the steps alone; the rest per
+    controller step (µs)."""
+    x0 = np.array(scenario.x0 if scenario.x0 is not None
+                  else np.concatenate([a[0] for a in scenario.reference.sample(np.zeros(1))[:2]]))
+    rk = time_rk4_periods(plant, x0, scenario.n_steps, scenario.substeps, scenario.plant_step)
+    c0 = time.process_time()
+    result = simulate(plant, make(), scenario, progress=False)
+    sim = time.process_time() - c0
+    alone = time_steps_alone(make(), result)
+    replay_plant = ReplayPlant(plant, result)
+    c0 = time.process_time()
+    replayed = simulate(replay_plant, make(), scenario, progress=False)
+    replay = time.process_time() - c0
+    if not (np.array_equal(replayed.u, result.u) and np.array_equal(replayed.q, result.q)):
+        raise RuntimeError(f"{label}: the replayed run differs from the run")
+    steps = scenario.n_steps
+    return {"simulate": sim, "rk4 loop only": rk, "step alone": alone, "replay": replay,
+            "step_time_sum_wall": float(result.step_time.sum()),
+            "rest_us_per_step": (sim - rk - alone) / steps * 1e6,
+            "replay_rest_us_per_step": (replay - alone) / steps * 1e6,
+            "rest_us_per_step_issue": (sim - rk - float(result.step_time.sum())) / steps * 1e6}
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true", help="1 run per controller (default 3)")
+    parser.add_argument("--quick", action="store_true", help="1 run per controller (default 5)")
+    parser.add_argument("--repeats", type=int, default=5, help="repeats (default 5)")
+    parser.add_argument("--out", type=Path, default=RESULTS, help="the JSON file to write")
     args = parser.parse_args()
-    repeats = 1 if args.quick else 3
+    repeats = 1 if args.quick else args.repeats
     plant = Robot.two_link()
     scenario = paper_experiment(1)
     plant_steps = scenario.n_steps * scenario.substeps
@@ -98,7 +199,11 @@ def main() -> int:
         local[label].append(tuple(pair[i] / (2 * (before[i] + after[i]) * plant_steps)
                                   for i in (0, 1)))
 
+    rest_setups = loop_rest_setups()
+    rest: dict[str, list[dict[str, float]]] = {setup[0]: [] for setup in rest_setups}
     for _ in range(repeats):
+        for setup in rest_setups:
+            rest[setup[0]].append(time_loop_rest(*setup))
         rk4_times.append(time_rk4_only(plant, plant_steps))
         record("rk4 loop only", rk4_times[-1])
         for name, make in controllers.items():
@@ -140,8 +245,21 @@ def main() -> int:
           f"{'met' if pd_ratio <= TARGET else 'NOT met'} ({pd_ratio:.2f}; CPU-time ratio "
           f"{ratio['simulate exp1 [pd-g]'][1]:.2f})")
 
-    RESULTS.parent.mkdir(parents=True, exist_ok=True)
-    RESULTS.write_text(json.dumps({
+    print("the loop beyond the controller's step, CPU time per controller step (median of "
+          f"{repeats}): simulate − RK4 loop alone − steps alone [− Σ step_time, wall]; "
+          "the replayed loop (ReplayPlant: no RK4) − steps alone")
+    rest_summary = {}
+    for label, reps in rest.items():
+        summary = {key: statistics.median(r[key] for r in reps) for key in reps[0]}
+        rest_summary[label] = {**summary, "repeats": reps}
+        print(f"{label:24s} simulate {summary['simulate']:.3f} s, RK4 alone "
+              f"{summary['rk4 loop only']:.3f} s, steps alone {summary['step alone']:.3f} s: "
+              f"rest {summary['rest_us_per_step']:.1f} µs/step "
+              f"[{summary['rest_us_per_step_issue']:.1f}]; replayed loop {summary['replay']:.3f}"
+              f" s: rest {summary['replay_rest_us_per_step']:.1f} µs/step")
+
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(json.dumps({
         "benchmark": "simulate",
         "quick": args.quick,
         "repeats": repeats,
@@ -160,12 +278,13 @@ def main() -> int:
                                for label, r in local_med.items()},
         "controller_step_median_seconds": {k: statistics.median(v)
                                            for k, v in step_medians.items()},
+        "loop_rest_cpu": rest_summary,
         "target_ratio": TARGET,
         "target_met_wall": pd_ratio <= TARGET,
         "python": platform.python_version(),
         "numpy": np.__version__,
     }, indent=2))
-    print(f"wrote {RESULTS}")
+    print(f"wrote {args.out}")
     return 0
 
 

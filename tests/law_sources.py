@@ -44,6 +44,7 @@ LAWS: dict[str, list[str]] = {
     "nfdi.control.dnf": ["nfdi/control/dnf.py", "nfdi/control/dnf_layout.py",
                          "nfdi/control/dnf_realign.py",
                          "nfdi/control/dnf_checks.py", "nfdi/control/dnf_diagnostics.py",
+                         "nfdi/control/dnf_record.py",
                          "nfdi/control/gains.py", "nfdi/fuzzy/*.py", "nfdi/robot/fast.py",
                          "nfdi/study/gain_rule.py", *_ESTIMATE, *_PREDICTOR],
     "nfdi.control.baselines.dnn": ["nfdi/control/baselines/dnn.py",

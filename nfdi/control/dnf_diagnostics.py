@@ -10,11 +10,14 @@ p, h and ``config()``. They read the law's state and never change it.
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from nfdi.control.dnf_layout import regressor_vector, weights_to_paper_layout
+
+if TYPE_CHECKING:  # annotations only
+    from nfdi.control.dnf_record import DNFRecord
 
 __all__ = ["DIAGNOSTIC_KEYS", "DNFReadouts"]
 
@@ -95,6 +98,14 @@ class DNFReadouts:
             "dnf_error": block[5 * n : 6 * n],
             "outside_box": self._outside,
         }
+
+    def diagnostics_record(self, rows: int) -> DNFRecord:
+        """A record of the diagnostics of ``rows`` steps, kept from the values each step
+        already holds (:mod:`nfdi.control.dnf_record`: the same arrays as stacking
+        ``diagnostics()`` after every step, at a fraction of its cost)."""
+        from nfdi.control.dnf_record import DNFRecord
+
+        return DNFRecord(self, rows)
 
     @property
     def dnf_state(self) -> np.ndarray:

@@ -44,6 +44,7 @@ from __future__ import annotations
 import collections
 import contextlib
 import datetime as _dt
+import math
 import sys
 import time
 from typing import Any
@@ -275,6 +276,7 @@ class _Run(Recording):
         self.rng = np.random.default_rng(sc.seed)
         self.noise = np.broadcast_to(np.asarray(sc.sensor_noise, dtype=float), (2 * n,))
         self.noisy = bool(np.any(self.noise > 0))
+        self.speed_limits = self.vmax.tolist()  # v̄ of the divergence test
         self.effort = sc.effort_limits(self.robot.effort_limit)
         self.clip = sc.saturate and bool(np.any(np.isfinite(self.effort)))
         self.sensed = getattr(self.plant, "sensed", None)  # (q, v) → what the sensors read
@@ -309,6 +311,8 @@ class _Run(Recording):
         xr0 = self.xd0
         if self.scenario.soft_start > 0:
             self.soft = SoftStart(self.scenario.soft_start, self.y0, self.xd0)
+            delta = self.scenario.delta  # the blend's instants k δ with k δ < T_s, and one more
+            self.soft.on_grid(delta, min(self.K, math.ceil(self.scenario.soft_start / delta)) + 1)
             xr0 = self.y0.copy()  # x_r(0) = y(0)
         self.controller.reset(self.y0.copy(), xr0)
         self.history = collections.deque(maxlen=self.delay_periods + 1)
@@ -327,15 +331,14 @@ class _Run(Recording):
         xd_k, xd_k1, qdd_k = self._reference_at(k)
         soft = self.soft
         if soft is not None and soft.active(k * self.scenario.delta):
-            xd_k, xd_k1, qdd_k = soft.blend(k * self.scenario.delta,
-                                            (k + 1) * self.scenario.delta, xd_k, xd_k1, qdd_k)
+            xd_k, xd_k1, qdd_k = soft.blend_step(k, xd_k, xd_k1, qdd_k)
         u_c = ctrl.step(k, seen.copy(), xd_k, xd_k1, qdd_k)
         self.step_time[k] = time.perf_counter() - t0
         u_c = np.asarray(u_c, dtype=float)
         if u_c.shape != (n,):
             raise ShapeError(f"controller {ctrl.name!r} returned a torque of shape "
                              f"{u_c.shape} at step {k}; expected ({n},)")
-        if not np.isfinite(u_c).all():
+        if not u_c.dot(u_c) < math.inf and not np.isfinite(u_c).all():  # the cheap test first
             raise self._diverged(k, f"controller {ctrl.name!r} returned a "
                                  f"non-finite torque {u_c.tolist()} at step {k}")
         effort = self.effort
@@ -373,9 +376,16 @@ class _Run(Recording):
         """Store x(k+1) and test it for divergence (DivergenceError)."""
         self.q_now, self.v_now = q, v
         self._store_state(k + 1, q, v)
-        if not (np.isfinite(q).all() and (np.abs(v) <= self.vmax).all()):
+        if not self._within_bounds(q, v):
             raise self._diverged(k + 1, self._divergence_message(k + 1, q, v))
         self.done = k + 1
+
+    def _within_bounds(self, q: np.ndarray, v: np.ndarray) -> bool:
+        """The divergence test: q finite and |q̇_l| ≤ v̄_l (q·q < ∞ first, the entrywise test
+        only when that product overflows; the n speeds in Python floats)."""
+        if not q.dot(q) < math.inf and not np.isfinite(q).all():
+            return False
+        return all(-b <= a <= b for a, b in zip(v.tolist(), self.speed_limits, strict=True))
 
     def interrupted(self) -> SimulationInterrupted:
         """Ctrl-C: the error holding the finished periods."""

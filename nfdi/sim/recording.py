@@ -54,6 +54,7 @@ class Recording:
     law_versions: dict[str, int | None]
     started: str
     wall_start: float
+    _diag_record: Any = None  # the controller's own record (step 0 decides), False: none
 
     def _allocate(self) -> None:
         """The record: every instant and step (``record_every`` = 1)."""
@@ -85,7 +86,31 @@ class Recording:
 
     def _record_step(self, k: int, u: np.ndarray, seen: np.ndarray) -> None:
         self.u[k] = u
-        self._store_diagnostics(k, k, self._step_diagnostics(seen), self.K)
+        record = self._diag_record
+        if record is None and k == 0:
+            record = self._diag_record = self._controller_record(self.K)
+        if record:
+            record.record(k)
+        else:
+            self._store_diagnostics(k, k, self._step_diagnostics(seen), self.K)
+
+    def _controller_record(self, rows: int) -> Any:
+        """The controller's own record of its diagnostics (``diagnostics_record(rows)``: it
+        keeps the values its step already has and stacks them as ``diagnostics()`` would), or
+        False: ``diagnostics()`` after every step (other controllers, ``diagnostics="full"``)."""
+        make = getattr(self.controller, "diagnostics_record", None)
+        if self.monitor is not None or not callable(make):
+            return False
+        record = make(rows)
+        self._check_record_size(record.row_bytes)
+        return record
+
+    def _diagnostics_upto(self, steps: int) -> dict[str, np.ndarray]:
+        """The diagnostics of steps 0..steps−1."""
+        record = self._diag_record
+        if record:
+            return record.diagnostics(steps)
+        return {key: arr[:steps] for key, arr in self.diagnostics.items()}
 
     def _step_diagnostics(self, seen: np.ndarray) -> dict[str, Any]:
         diag = self.controller.diagnostics()
@@ -97,16 +122,7 @@ class Recording:
                            rows: int) -> None:
         """Check step k's diagnostics against step 0's and store them in ``row`` (None: skip)."""
         if k == 0:
-            per_step = sum(np.asarray(v).nbytes for v in diag.values())
-            estimate = self._record_estimate(per_step)
-            check_memory(f"a run of {self.K:.6g} steps of the {self.n}-joint "
-                         f"'{self.robot.name}' with {self.controller.name!r}'s diagnostics",
-                         estimate, RECORD_ADVICE)
-            if self.K >= LONG_RUN_STEPS or estimate >= LONG_RUN_BYTES:
-                every = self.scenario.record_every
-                print(f"simulate {self.scenario.name or self.controller.name!r}: {self.K} steps, "
-                      f"recording {'every step' if every == 1 else f'every {every}th step'}: "
-                      f"about {estimate / 2**20:.0f} MiB", file=sys.stderr)
+            self._check_record_size(sum(np.asarray(v).nbytes for v in diag.values()))
             for key, value in diag.items():
                 arr = np.asarray(value)
                 self.diagnostics[key] = np.zeros((rows, *arr.shape), dtype=arr.dtype)
@@ -135,6 +151,19 @@ class Recording:
             if row is not None:
                 store[row] = value
 
+    def _check_record_size(self, per_step: int) -> None:
+        """The memory budget of the record with ``per_step`` bytes of diagnostics per step
+        (ConfigError over it), and its size printed for a long run."""
+        estimate = self._record_estimate(per_step)
+        check_memory(f"a run of {self.K:.6g} steps of the {self.n}-joint "
+                     f"'{self.robot.name}' with {self.controller.name!r}'s diagnostics",
+                     estimate, RECORD_ADVICE)
+        if self.K >= LONG_RUN_STEPS or estimate >= LONG_RUN_BYTES:
+            every = self.scenario.record_every
+            print(f"simulate {self.scenario.name or self.controller.name!r}: {self.K} steps, "
+                  f"recording {'every step' if every == 1 else f'every {every}th step'}: "
+                  f"about {estimate / 2**20:.0f} MiB", file=sys.stderr)
+
     def _record_estimate(self, diagnostics_per_step: int) -> int:
         """Bytes of the record (for the memory budget)."""
         return record_bytes(self.n, self.K, diagnostics_per_step)
@@ -156,7 +185,7 @@ class Recording:
             tau_dist=self.tau_dist[:states],
             saturated=self.saturated[:states],
             step_time=self.step_time[:states],
-            diagnostics={key: arr[:states] for key, arr in self.diagnostics.items()},
+            diagnostics=self._diagnostics_upto(states),
             meta=meta, q_blend=q_blend, qd_blend=qd_blend,
         )
 

@@ -64,6 +64,24 @@ class SoftStart:
         ddeps = (self.e0 * hp2 + self.ed0 * T * hv2) / T**2
         return eps, deps, ddeps
 
+    def on_grid(self, delta: float, steps: int) -> None:
+        """Tabulate ε, ε̇, ε̈ at the instants t_k = k δ, k = 0..steps, for :meth:`blend_step`
+        (the same elementwise arithmetic as :meth:`offsets` at two instants: the same bits)."""
+        self._grid = self.offsets(np.arange(steps + 1) * float(delta))
+
+    def blend_step(self, k: int, xd_k: np.ndarray, xd_k1: np.ndarray,
+                   qdd_k: np.ndarray | None) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+        """:meth:`blend` at t_k = k δ and t_k+1 from the table of :meth:`on_grid` (in place)."""
+        eps, deps, ddeps = self._grid
+        n = self.n
+        xd_k[:n] += eps[k]
+        xd_k[n:] += deps[k]
+        xd_k1[:n] += eps[k + 1]
+        xd_k1[n:] += deps[k + 1]
+        if qdd_k is not None:
+            qdd_k += ddeps[k]
+        return xd_k, xd_k1, qdd_k
+
     def active(self, t: float) -> bool:
         """Whether t lies inside the blend (t < T_s)."""
         return t < self.duration

@@ -62,6 +62,22 @@ def test_soft_start_offsets_start_at_the_measured_error_and_vanish():
     assert np.all(eps[1:] == 0) and np.all(deps[1:] == 0) and np.all(ddeps[1:] == 0)
 
 
+@pytest.mark.roundoff  # one machine: the table and the two-instant evaluation, bit for bit
+def test_the_tabulated_blend_equals_the_blend_at_each_instant():
+    """blend_step(k) (the loop's: a table made once) gives blend(k δ, (k+1) δ)'s bits."""
+    rng = np.random.default_rng(5)
+    y0, xd0 = rng.standard_normal(6), rng.standard_normal(6)
+    soft, delta = SoftStart(0.37, y0, xd0), 0.013
+    steps = int(np.ceil(0.37 / delta)) + 1
+    soft.on_grid(delta, steps)
+    for k in range(steps):
+        x, x1, a = rng.standard_normal(6), rng.standard_normal(6), rng.standard_normal(3)
+        want = soft.blend(k * delta, (k + 1) * delta, x.copy(), x1.copy(), a.copy())
+        got = soft.blend_step(k, x.copy(), x1.copy(), a.copy())
+        for w, g in zip(want, got, strict=True):
+            assert np.array_equal(w, g)
+
+
 def test_the_loop_hands_the_blend_from_the_measured_state(two_link):
     """With sensor noise the blend starts at the measured y(0) (not x(0)); the controller is
     reset on x_r(0) = y(0); from T_s on it gets the task reference; the Result's q_d is the

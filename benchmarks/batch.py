@@ -1,6 +1,7 @@
 """Batched Monte Carlo: runs/s of ``simulate_many`` beside the one-at-a-time loop of ``simulate``.
 
-    OMP_NUM_THREADS=1 python benchmarks/batch.py [--quick] [--repeats R] [--controller-order]
+    OMP_NUM_THREADS=1 python benchmarks/batch.py [--quick] [--repeats R] [--out FILE]
+        [--controller-order]
 
 For K = 1, 16, 64 runs of DNF with K different prior seeds (``ArmSetup.controller("dnf",
 seed=s)``) on
@@ -216,6 +217,7 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="short runs, one repeat")
     parser.add_argument("--repeats", type=int, default=None, help="repeats (default 2)")
+    parser.add_argument("--out", type=Path, default=RESULTS, help=f"JSON file ({RESULTS})")
     parser.add_argument("--controller-order", action="store_true",
                         help="only the DNF step on Panda, lock-step against one at a time")
     args = parser.parse_args()
@@ -264,9 +266,9 @@ def main() -> int:
     print(f"paper K = 64: {paper64['speedup']:.2f}x (goal {GOAL:g}x: "
           f"{'reached' if report['goal']['reached'] else 'missed'}); load at the end "
           f"{report['load_average_1min_end']:.2f}")
-    RESULTS.parent.mkdir(parents=True, exist_ok=True)
-    RESULTS.write_text(json.dumps(report, indent=2) + "\n")
-    print(f"wrote {RESULTS}")
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(json.dumps(report, indent=2) + "\n")
+    print(f"wrote {args.out}")
     return 0
 
 

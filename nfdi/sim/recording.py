@@ -3,7 +3,10 @@
 :class:`Recording` is the part of a run (:mod:`nfdi.sim.closed_loop`) that keeps what the loop
 produces — the sampled reference x_d, the states x(k), the torques u(k), τ_dist, the
 saturation flags, the step times and the controller's diagnostics (checked against step 0's
-keys and shapes at every step) — and turns it into a :class:`~nfdi.sim.result.Result` with
+keys and shapes at every step; a controller with ``diagnostics_record(rows)``, the DNF, keeps
+its own record instead — the values its step already holds, stacked as ``diagnostics()``
+would be: :mod:`nfdi.control.dnf_record` — unless ``diagnostics="full"`` adds the condition
+monitor's keys) — and turns it into a :class:`~nfdi.sim.result.Result` with
 its metadata. The loop owns the run's state (``n``, ``K``, ``robot``, ``plant``,
 ``controller``, ``scenario``, ``schedule``, ``monitor``, ``saturated``, ``step_time``,
 ``diagnostics``, ``law_versions``, ``started``, ``wall_start``); a Recording reads it and

@@ -99,10 +99,13 @@ class DNFReadouts:
             "outside_box": self._outside,
         }
 
-    def diagnostics_record(self, rows: int) -> DNFRecord:
+    def diagnostics_record(self, rows: int) -> DNFRecord | None:
         """A record of the diagnostics of ``rows`` steps, kept from the values each step
         already holds (:mod:`nfdi.control.dnf_record`: the same arrays as stacking
-        ``diagnostics()`` after every step, at a fraction of its cost)."""
+        ``diagnostics()`` after every step, at a fraction of its cost); None for a subclass
+        whose ``diagnostics()`` is its own (the loop then stacks that)."""
+        if type(self).diagnostics is not DNFReadouts.diagnostics:
+            return None
         from nfdi.control.dnf_record import DNFRecord
 
         return DNFRecord(self, rows)

@@ -100,11 +100,15 @@ class Recording:
     def _controller_record(self, rows: int) -> Any:
         """The controller's own record of its diagnostics (``diagnostics_record(rows)``: it
         keeps the values its step already has and stacks them as ``diagnostics()`` would), or
-        False: ``diagnostics()`` after every step (other controllers, ``diagnostics="full"``)."""
-        make = getattr(self.controller, "diagnostics_record", None)
-        if self.monitor is not None or not callable(make):
+        False: ``diagnostics()`` after every step (other controllers, wrappers, a subclass
+        that reports more, ``diagnostics="full"``)."""
+        # the controller's own class must define it: a wrapper that forwards attributes to
+        # its inner controller (and adds keys of its own) is recorded by diagnostics()
+        make = getattr(type(self.controller), "diagnostics_record", None)
+        record = None if self.monitor is not None or not callable(make) else make(
+            self.controller, rows)
+        if record is None:
             return False
-        record = make(rows)
         self._check_record_size(record.row_bytes)
         return record
 

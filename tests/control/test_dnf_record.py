@@ -96,3 +96,21 @@ def test_batched_runs_keep_the_record(model, monkeypatch):
 
     for fast, plain in zip(run(), stacked_diagnostics_run(monkeypatch, run), strict=True):
         assert_same_record(fast, plain)
+
+
+class ReportsMore(DNFController):
+    """A DNF that reports one more key: its own diagnostics() is what the loop records."""
+
+    def diagnostics(self):
+        return {**super().diagnostics(), "extra": 1.0}
+
+
+def test_a_subclass_reporting_more_is_recorded_by_its_diagnostics(model):
+    """(A wrapper's keys: tests/control/test_latency_predictor.py, predicted_state.)"""
+    scenario = paper_experiment(1).replace(duration=0.2, disturbances=())
+    priors = model.rule_priors(0.5, seed=0)
+    ctrl = ReportsMore(model, priors)
+    assert ctrl.diagnostics_record(4) is None
+    result = simulate(model.robot, ctrl, scenario, progress=False)
+    assert set(result.diagnostics) == {*DIAGNOSTIC_KEYS, "extra"}
+    assert DNFController(model, priors).diagnostics_record(4) is not None

@@ -21,8 +21,6 @@ from typing import Any
 
 import numpy as np
 
-from nfdi.control.dnf_diagnostics import DIAGNOSTIC_KEYS
-
 __all__ = ["DNFRecord"]
 
 
@@ -81,7 +79,7 @@ class DNFRecord:
         if ctrl._zlo is not None and self.z is not None:
             z = self.z[:rows]
             clipped = np.count_nonzero((z < ctrl._zlo) | (z > ctrl._zhi), axis=1).astype(np.int64)
-        out = {
+        return {  # in the order of nfdi.control.dnf_diagnostics.DIAGNOSTIC_KEYS
             "u_I": u_Ic + u_Ia,
             "u_Ic": u_Ic,
             "u_Ia": u_Ia,
@@ -101,4 +99,3 @@ class DNFRecord:
             "dnf_error": block[:, 5 * n : 6 * n].copy(),
             "outside_box": self.outside[:rows].copy(),
         }
-        return {key: out[key] for key in DIAGNOSTIC_KEYS}

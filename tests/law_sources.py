@@ -55,6 +55,15 @@ LAWS: dict[str, list[str]] = {
                                   *_PREDICTOR],
     "nfdi.control.baselines.slotine_li": ["nfdi/control/baselines/slotine_li.py", *_BASELINE,
                                           *_ESTIMATE, *_PREDICTOR],
+    # the practitioners' baselines (docs/src/theory.md §9.11)
+    "nfdi.control.baselines.integral": ["nfdi/control/baselines/integral.py", *_BASELINE,
+                                        *_ESTIMATE, *_PREDICTOR],
+    "nfdi.control.baselines.disturbance_observer": [
+        "nfdi/control/baselines/disturbance_observer.py",
+        "nfdi/control/baselines/computed_torque.py", *_BASELINE, *_ESTIMATE, *_PREDICTOR],
+    "nfdi.control.baselines.time_delay": ["nfdi/control/baselines/time_delay.py", *_BASELINE],
+    "nfdi.control.baselines.sliding_mode": ["nfdi/control/baselines/sliding_mode.py",
+                                            *_BASELINE, *_ESTIMATE, *_PREDICTOR],
     # the simulator: the loop, its record, the plants, the scenario and its reference
     "nfdi.sim.closed_loop": ["nfdi/sim/closed_loop.py", "nfdi/sim/recording.py",
                              "nfdi/sim/sparse_recording.py", "nfdi/sim/schedule.py",

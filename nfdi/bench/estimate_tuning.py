@@ -50,7 +50,8 @@ def _candidate_runs(arm: Any, controller: str, scale: float) -> list[dict[str, A
     seeded = is_seeded(controller)
     runs = []
     for seed in tuning.TUNING_SEEDS if seeded else (None,):
-        scenario = tuning.tuning_scenario(arm, seed or 0).replace(encoder=TUNING_ENCODER)
+        scenario = tuning.tuning_scenario(arm, seed or 0, stressed=False).replace(
+            encoder=TUNING_ENCODER)
         ctrl = arm.controller(controller, seed=seed, scenario=scenario,
                               velocity_estimate={"scale": scale})
         try:

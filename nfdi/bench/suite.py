@@ -64,6 +64,7 @@ ARMS: tuple[str, ...] = ("two_link", "ur5", "ur10", "panda", "kinova", "xarm7", 
 CONTROLLERS: tuple[str, ...] = (
     "dnf", "dnn", "dnn-1ms", "ct-exact", "ct-nominal", "ct-perturbed", "dct-exact",
     "dct-perturbed", "pd-g", "slotine-li", "slotine-li-1ms",
+    "pid-g", "ct-i", "ct-dob", "tdc", "smc",
 )
 #: δ of the sweep (s).
 DELTAS: tuple[float, ...] = (0.001, 0.002, 0.005, 0.01, 0.02)

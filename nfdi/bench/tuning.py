@@ -1,27 +1,38 @@
-"""The tuning budget: one equal 1-D search over the bandwidth scale s_c per (arm, controller).
+"""The tuning budget: one equal 2-D search per (arm, controller), 8 scales × 4 second knobs.
 
 Every controller gets the same budget on every arm: the rule's gains
-(:mod:`nfdi.study.gain_rule`) at each of the :data:`CANDIDATES` scales s_c, at the arm's
-default δ, on a *tuning* scenario the benchmark's test scenarios do not use:
+(:mod:`nfdi.study.gain_rule`) at each of the :data:`CANDIDATES` scales s_c times each of the
+four values of its second knob (:data:`SECOND_VALUES`: ζ of the computed torque, PD+g and
+time-delay control, the rate of r (dct) and of r₀ (dnf), a factor on Γ (Slotine–Li) and on
+the learning rates (DNN), κ of the integral terms, N_Q of the observer, φ_r of the sliding
+mode) — 32 distinct candidates each (:func:`candidate_grid`) —, at the arm's default δ, on a
+*tuning* scenario the benchmark's test scenarios do not use, mildly stressed so that an
+integral, an observer or a predictor has something to be chosen on, with stress values no
+test scenario uses (:data:`TUNING_STRESS`: joint friction at 0.125 % / 0.25 % of τ_max,l
+viscous / Coulomb — the ``friction`` scenario's are 0.5 % / 1 % —, 3 ms of measurement
+latency, an encoder of 2¹⁴ counts/rev with the velocity differenced — the ``encoder``
+scenario's has 2¹⁶):
 
 - reference: q_d,l(t) = q_c,l + a_l sin(1.7 t + φ_l), a_l = min(0.2 rad, 0.4 × half range),
   φ_l from π/2 down to 0 (the test reference: 0.3 rad, 1 rad/s, phases 0 up to π/2);
 - start 0.1 rad away from the reference, at rest on the reference's velocity, with the
   ArmSetup's soft start (the test scenarios' initial-error policy);
-- T = :data:`TUNING_DURATION` s, saturated at the URDF efforts, nominal plant;
-- seeds :data:`TUNING_SEEDS` (priors / perturbed models; the test seeds are 0..K−1) for the
-  seeded controllers, one run for the others;
+- T = :data:`TUNING_DURATION` s, saturated at the URDF efforts, the nominal plant with the
+  stresses above;
+- scored on seeds :data:`SCORE_SEEDS` (priors / perturbed models; the test seeds are 0..K−1)
+  for the seeded controllers, one run for the others;
 - and, for admissibility only, the same runs from the *raw* start (no soft start, as the
-  suite's ``initial-error`` scenario) over the first :data:`RAW_START_DURATION` s: a scale
-  the raw start makes diverge is not admissible, whatever its score.
+  suite's ``initial-error`` scenario) over the first :data:`RAW_START_DURATION` s on seeds
+  :data:`TUNING_SEEDS`: a candidate the raw start makes diverge is not admissible, whatever
+  its score.
 
 Score of a candidate: mean over seeds of the mean over joints of the RMS error after the first
 second (rad). A candidate is *admissible* when no run (soft or raw start) diverged and no run
 saturated more than :data:`MAX_SATURATION` of its steps after the first second; the search
-keeps the admissible candidate of lowest score whose next larger scale is admissible too
-(:func:`choose`: a one-step stability margin — on xarm7 the computed torque's largest
-admissible scale 2.83 diverged within 0.06 s on the test scenario), or the lowest admissible,
-or the lowest score.
+keeps the admissible candidate of lowest score whose next larger scale (at the same second
+knob) is admissible too (:func:`choose`: a one-step stability margin — on xarm7 the computed
+torque's largest admissible scale 2.83 diverged within 0.06 s on the test scenario), or the
+lowest admissible, or the lowest score.
 It *meets* the tracking criterion when it is admissible and every joint's RMS error after
 1 s is ≤ :data:`TRACK_BAND` (the leaderboard's "tracks"); one that does not is reported
 with ``meets = False`` and its best gains, never dropped.
@@ -42,15 +53,19 @@ from typing import Any
 import numpy as np
 
 from nfdi.errors import DivergenceError
-from nfdi.study.gain_rule import family_of
+from nfdi.study.gain_rule import SECOND_AXIS, family_of
 
 __all__ = [
     "CANDIDATES",
     "MAX_SATURATION",
     "RAW_START_DURATION",
+    "SCORE_SEEDS",
+    "SECOND_VALUES",
     "TUNED_CONTROLLERS",
     "TUNING_DURATION",
     "TUNING_SEEDS",
+    "TUNING_STRESS",
+    "candidate_grid",
     "choose",
     "meets_criterion",
     "run_metrics",
@@ -65,10 +80,26 @@ __all__ = [
 
 #: The bandwidth scales tried, 2^(k/2) for k = −4..3.
 CANDIDATES: tuple[float, ...] = (0.25, 0.354, 0.5, 0.707, 1.0, 1.414, 2.0, 2.828)
-#: Prior / perturbation seeds of the tuning runs (disjoint from the test seeds 0..K−1).
-#: Five: with two (100, 101) the search kept scales at which kinova's DNF diverged on 3 of
-#: 8 other prior seeds after 2–3 s and so100's raw start diverged at the first step.
+#: Prior / perturbation seeds of the raw-start admissibility runs (disjoint from the test
+#: seeds 0..K−1). Five: with two (100, 101) the search kept scales at which so100's raw start
+#: diverged at the first step (and, scored on two, kinova's DNF diverged on 3 of 8 other prior
+#: seeds after 2–3 s).
 TUNING_SEEDS: tuple[int, ...] = (100, 101, 102, 103, 104)
+#: The seeds of the scored runs: two, so that 32 candidates cost what 13 did on five.
+SCORE_SEEDS: tuple[int, ...] = (100, 101)
+#: The second knob's four values per controller (:data:`nfdi.study.gain_rule.SECOND_AXIS`;
+#: each holds the rule's default).
+SECOND_VALUES: dict[str, tuple[float, ...]] = {
+    "ct": (0.7, 1.0, 1.4, 2.0), "pd-g": (0.7, 1.0, 1.4, 2.0), "tdc": (0.7, 1.0, 1.4, 2.0),
+    "dct": (0.5, 1.0, 1.5, 2.0), "dnf": (0.5, 1.0, 1.5, 2.0),
+    "slotine-li": (0.1, 1.0, 10.0, 100.0), "dnn": (0.1, 1.0, 10.0, 100.0),
+    "pid-g": (0.1, 0.3, 0.6, 1.0), "ct-i": (0.1, 0.3, 0.6, 1.0),
+    "ct-dob": (0.5, 1.0, 2.0, 4.0), "smc": (0.03, 0.1, 0.3, 1.0),
+}
+#: The tuning plant's stresses (module docstring): friction per τ_max,l (viscous per rad/s,
+#: Coulomb), the measurement latency (s) and the encoder's counts per revolution.
+TUNING_STRESS = {"viscous": 0.00125, "coulomb": 0.0025, "latency": 0.003,
+                 "counts_per_rev": 2**14}
 #: Tuning run length (s).
 TUNING_DURATION = 3.0
 #: Length of the raw-start admissibility runs (s): the raw start's blow-up comes in the
@@ -82,9 +113,12 @@ TRACK_BAND = 0.05
 #: on the tuning scenario's nominal plant the two are the same controller).
 TUNED_CONTROLLERS: tuple[str, ...] = (
     "dnf", "dnn", "ct-exact", "ct-perturbed", "dct-exact", "dct-perturbed", "pd-g",
-    "slotine-li",
+    "slotine-li", "pid-g", "ct-i", "ct-dob", "tdc", "smc",
 )
-SEEDED = frozenset({"dnf", "ct-perturbed", "dct-perturbed", "slotine-li"})
+#: The practitioners' baselines (docs/src/theory.md §9.11).
+NEW_BASELINES: tuple[str, ...] = ("pid-g", "ct-i", "ct-dob", "tdc", "smc")
+SEEDED = frozenset({"dnf", "ct-perturbed", "dct-perturbed", "slotine-li", "pid-g", "ct-i",
+                    "ct-dob", "smc"})
 _SETTLE = 1.0  # s: metrics after the first second
 
 
@@ -103,15 +137,39 @@ def tuning_reference(arm: Any) -> Any:
     return SinusoidReference(amp, np.full(robot.n, 1.7), phases=phases, offsets=centre)
 
 
-def tuning_scenario(arm: Any, seed: int, *, raw_start: bool = False) -> Any:
-    """The tuning scenario of an ArmSetup at its δ, noise-free (``seed`` recorded); with
+def tuning_scenario(arm: Any, seed: int, *, raw_start: bool = False,
+                    stressed: bool = True) -> Any:
+    """The tuning scenario of an ArmSetup at its δ with the :data:`TUNING_STRESS` (``seed``
+    recorded; ``stressed=False``: without them, the estimate search's plant); with
     ``raw_start`` the admissibility run: no soft start, :data:`RAW_START_DURATION` s."""
+    stress = tuning_stress(arm.robot) if stressed else {}
     if raw_start:
         return arm.scenario(RAW_START_DURATION, reference=tuning_reference(arm),
                             saturate=True, seed=seed, soft_start=0.0,
-                            name=f"tuning-raw-start-{arm.robot.name}")
+                            name=f"tuning-raw-start-{arm.robot.name}", **stress)
     return arm.scenario(TUNING_DURATION, reference=tuning_reference(arm), saturate=True,
-                        seed=seed, name=f"tuning-{arm.robot.name}")
+                        seed=seed, name=f"tuning-{arm.robot.name}", **stress)
+
+
+def tuning_stress(robot: Any) -> dict[str, Any]:
+    """The Scenario fields of :data:`TUNING_STRESS` on ``robot``."""
+    from nfdi.sim.friction import JointFriction
+    from nfdi.sim.sensor import Encoder
+
+    effort = np.where(np.isfinite(robot.effort_limit), robot.effort_limit, 0.0)
+    friction = JointFriction(viscous=tuple(TUNING_STRESS["viscous"] * effort),
+                             coulomb=tuple(TUNING_STRESS["coulomb"] * effort))
+    return {"joint_friction": friction, "measurement_latency": TUNING_STRESS["latency"],
+            "encoder": Encoder(counts_per_rev=TUNING_STRESS["counts_per_rev"])}
+
+
+def candidate_grid(controller: str) -> list[tuple[float, float | None]]:
+    """The (s_c, second knob) candidates of ``controller``: 8 × 4, scale-major within each
+    knob value (None: a controller without a second knob, 8 scales)."""
+    values = SECOND_VALUES.get(family_of(controller))
+    if values is None:
+        return [(s, None) for s in CANDIDATES]
+    return [(s, v) for v in values for s in CANDIDATES]
 
 
 def run_metrics(result: Any, diverged: bool) -> dict[str, Any]:
@@ -126,22 +184,25 @@ def run_metrics(result: Any, diverged: bool) -> dict[str, Any]:
             "saturation": float(np.mean(result.saturated[after])), "diverged_at": None}
 
 
-def _candidate_runs(arm: Any, controller: str, scale: float) -> list[dict[str, Any]]:
+def _candidate_runs(arm: Any, controller: str, scale: float,
+                    axis: float | None = None) -> list[dict[str, Any]]:
     """The scored runs of one candidate, and its raw-start runs (``"raw_start": True``)."""
-    seeds = TUNING_SEEDS if controller in SEEDED else (None,)
-    runs = [_one_run(arm, controller, scale, seed, raw_start=False) for seed in seeds]
-    raw = [_one_run(arm, controller, scale, seed, raw_start=True) for seed in seeds]
+    seeded = controller in SEEDED
+    runs = [_one_run(arm, controller, scale, seed, raw_start=False, axis=axis)
+            for seed in (SCORE_SEEDS if seeded else (None,))]
+    raw = [_one_run(arm, controller, scale, seed, raw_start=True, axis=axis)
+           for seed in (TUNING_SEEDS if seeded else (None,))]
     return runs + raw
 
 
 def _one_run(arm: Any, controller: str, scale: float, seed: int | None, *,
-             raw_start: bool) -> dict[str, Any]:
+             raw_start: bool, axis: float | None = None) -> dict[str, Any]:
     from nfdi.sim.closed_loop import simulate
     from nfdi.study.presets import gains_for
 
     scenario = tuning_scenario(arm, seed or 0, raw_start=raw_start)
     ctrl = arm.controller(controller, seed=seed, scenario=scenario,
-                          **gains_for(arm, controller, scale))
+                          **gains_for(arm, controller, scale, axis=axis))
     try:
         result, diverged = simulate(arm.robot, ctrl, scenario, progress=False), False
     except DivergenceError as exc:
@@ -160,24 +221,28 @@ def _tuning_arm(name: str) -> Any:
     return ArmSetup(name)
 
 
-def _candidate_summary(scale: float, runs: list[dict[str, Any]]) -> dict[str, Any]:
+def _candidate_summary(scale: float, runs: list[dict[str, Any]],
+                       axis: float | None = None) -> dict[str, Any]:
     scored = [r for r in runs if not r.get("raw_start")]
     diverged = any(r["diverged"] for r in runs)
     score = math.inf if diverged else float(np.mean([np.mean(r["rms"]) for r in scored]))
     sat = None if diverged else max(r["saturation"] for r in scored)
     admissible = (not diverged) and sat <= MAX_SATURATION
     worst = None if diverged else max(max(r["rms"]) for r in scored)
-    return {"scale": scale, "score": score, "max_saturation": sat, "diverged": diverged,
+    return {"scale": scale, "axis": axis, "score": score, "max_saturation": sat,
+            "diverged": diverged,
             "admissible": admissible, "worst_joint_rms": worst,
             "tracks": admissible and worst <= TRACK_BAND, "runs": runs}
 
 
 def choose(table: list[dict[str, Any]]) -> dict[str, Any]:
     """The chosen candidate: lowest score among the admissible ones with a margin — the next
-    larger scale is admissible too (the largest candidate has no such evidence) —, else the
-    lowest admissible score, else the lowest score."""
-    ok = [c["admissible"] for c in table]
-    margin = [c for i, c in enumerate(table) if ok[i] and i + 1 < len(table) and ok[i + 1]]
+    larger scale at the same second knob is admissible too (the largest candidate has no such
+    evidence) —, else the lowest admissible score, else the lowest score."""
+    ok = {(c.get("axis"), c["scale"]): c["admissible"] for c in table}
+    larger = {s: CANDIDATES[i + 1] for i, s in enumerate(CANDIDATES[:-1])}
+    margin = [c for c in table if c["admissible"]
+              and ok.get((c.get("axis"), larger.get(c["scale"])), False)]
     pool = margin or [c for c in table if c["admissible"]] or table
     return min(pool, key=lambda c: c["score"])
 
@@ -187,13 +252,22 @@ def tune_one(arm_name: str, controller: str) -> dict[str, Any]:
     t0 = time.perf_counter()
     arm = _tuning_arm(arm_name)
     family_of(controller)
-    table = [_candidate_summary(s, _candidate_runs(arm, controller, s)) for s in CANDIDATES]
+    grid = candidate_grid(controller)
+    table = [_candidate_summary(s, _candidate_runs(arm, controller, s, v), v) for s, v in grid]
     best = choose(table)
+    knob = SECOND_AXIS.get(family_of(controller), (None,))[0]
     return {
         "arm": arm_name, "controller": controller, "scale": best["scale"],
+        "axis": best["axis"], "axis_name": knob,
         "score": None if math.isinf(best["score"]) else best["score"],
         "meets": bool(best["tracks"]), "delta": arm.delta, "candidates": table,
-        "seeds": list(TUNING_SEEDS) if controller in SEEDED else [],
+        "candidate_count": len(set(grid)),
+        "candidate_values": {"scale": list(CANDIDATES),
+                             **({knob: list(SECOND_VALUES[family_of(controller)])}
+                                if knob else {})},
+        "seeds": list(SCORE_SEEDS) if controller in SEEDED else [],
+        "raw_start_seeds": list(TUNING_SEEDS) if controller in SEEDED else [],
+        "stress": dict(TUNING_STRESS),
         "duration": TUNING_DURATION, "wall_time": time.perf_counter() - t0,
         "date": _dt.date.today().isoformat(),
     }
@@ -261,16 +335,18 @@ def meets_criterion(rec: dict[str, Any]) -> bool:
 
 def tuned_entries(results: Iterable[dict[str, Any]]) -> dict[str, dict[str, dict[str, Any]]]:
     """The tuned-table entries of these search records: {arm: {controller: {"scale", "score"
-    (4 significant digits), "meets", "delta"}}} (:mod:`nfdi.study.tuned_table`)."""
+    (4 significant digits), "meets", "delta", and "axis" where the search had a second
+    knob}}} (:mod:`nfdi.study.tuned_table`)."""
     table: dict[str, dict[str, Any]] = {}
     for rec in results:
         best = choose(rec["candidates"])
         score = None if math.isinf(best["score"]) else best["score"]
-        table.setdefault(rec["arm"], {})[rec["controller"]] = {
-            "scale": best["scale"],
-            "score": None if score is None else float(f"{score:.4g}"),
-            "meets": meets_criterion(rec), "delta": rec["delta"],
-        }
+        entry = {"scale": best["scale"],
+                 "score": None if score is None else float(f"{score:.4g}"),
+                 "meets": meets_criterion(rec), "delta": rec["delta"]}
+        if best.get("axis") is not None:
+            entry["axis"] = best["axis"]
+        table.setdefault(rec["arm"], {})[rec["controller"]] = entry
     return table
 
 

@@ -46,7 +46,24 @@ model only — never typed per robot:
                    (``DNNController.for_box``)
    ``dnf``         Λ = ω, r₀ = exp(−δ ω) (the DNF state contracts as the metric does); every
                    other field the DNFGains default
+   ``pid-g``       K_p = m ω², K_d = 2ζ m ω, K_i = κ m ω³ (κ = 0.3; the integral's clamp
+                   K_i z_max = K_p e_ref)
+   ``ct-i``        K_p = ω², K_v = 2ζω, K_i = κ ω³ (κ = 0.3 < 2, Routh's bound at ζ = 1)
+   ``ct-dob``      K_p = ω², K_v = 2ζω, ω_Q,l = min(N_Q ω_c,l, α_Q / δ) (N_Q = 2, α_Q = 0.5),
+                   then lowered by the factory's stability check of the observer loop
+                   (:func:`nfdi.control.baselines.disturbance_observer.observer_radius`)
+   ``tdc``         M̄ = μ m (μ = 0.5 < 2: the time-delay estimate's stability), K_p = ω²,
+                   K_v = 2ζω
+   ``smc``         Λ = ω, k = ½ m ω² e_ref (half the effort bound's torque), φ = φ_r ω e_ref
+                   (φ_r = 0.1: the s of a 0.01-rad error), so the layer's gain is k/φ = 5 m ω
    ==============  ==========================================================================
+
+   Each family has a second knob (:data:`SECOND_AXIS`), given to :func:`derive_gains` as
+   ``axis`` (None: the default above, the gains unchanged); the tuning search tries four
+   values of it beside the scales: ζ (``ct``, ``pd-g``, ``tdc``: K_v or K_d = 2ζ…), the rate
+   ρ of r = exp(−ρ δ ω) (``dct``) and of r₀ (``dnf``), a factor on Γ (``slotine-li``) and on
+   the three learning rates (``dnn``), κ (``pid-g``, ``ct-i``), N_Q (``ct-dob``), φ_r
+   (``smc``).
 
    r and r₀ use the scaled ω_c = Λ (not the base ω_l): with s_c the discrete designs keep
    their continuous reading S(t) ∝ e^(−Λt). (Until nfdi 0.1's rule: r = r₀ = exp(−12 δ ω_l),
@@ -81,6 +98,7 @@ __all__ = [
     "E_REF",
     "FAMILIES",
     "INVERSION_FAMILIES",
+    "SECOND_AXIS",
     "ArmScales",
     "base_bandwidth",
     "derive_gains",
@@ -95,7 +113,7 @@ E_REF = 0.1
 OMEGA_DELTA = 0.2
 #: Families whose feedback torque is D̂(q) times a commanded acceleration: their effort bound
 #: uses max ‖row_l D̂(q)‖₁ along the reference (the others the apparent inertia).
-INVERSION_FAMILIES = frozenset({"ct", "dct", "dnf"})
+INVERSION_FAMILIES = frozenset({"ct", "dct", "dnf", "ct-i", "ct-dob"})
 #: Reference samples of the effort bound: its first REFERENCE_SPAN s, REFERENCE_SAMPLES times.
 REFERENCE_SPAN, REFERENCE_SAMPLES = 10.0, 101
 #: ζ, the damping ratio of the PD-type designs.
@@ -110,6 +128,24 @@ DNN_OMEGA0 = 5.0
 DNN_KS_PER_EFFORT = 0.005
 #: ε (rad/s) of the DNN's smooth sign tanh(r_f / ε).
 DNN_EPS = 0.05
+#: κ of the integral terms (K_i = κ ω³ per unit of inertia).
+KAPPA = 0.3
+#: N_Q, α_Q of the observer bandwidth ω_Q = min(N_Q ω, α_Q / δ).
+OBSERVER_RATIO, OBSERVER_ALPHA = 2.0, 0.5
+#: μ of the time-delay controller's M̄ = μ m.
+TDC_MU = 0.5
+#: SMC: k = SMC_K m ω² e_ref, φ = SMC_PHI ω e_ref.
+SMC_K, SMC_PHI = 0.5, 0.1
+#: The second knob of each family with its default: the tuning search's second axis.
+SECOND_AXIS: dict[str, tuple[str, float]] = {
+    "ct": ("zeta", ZETA), "pd-g": ("zeta", ZETA), "tdc": ("zeta", ZETA),
+    "dct": ("r_rate", 1.0), "dnf": ("r0_rate", 1.0),
+    "slotine-li": ("gamma_ratio", 1.0), "dnn": ("rate_ratio", 1.0),
+    "pid-g": ("kappa", KAPPA), "ct-i": ("kappa", KAPPA),
+    "ct-dob": ("observer_ratio", OBSERVER_RATIO), "smc": ("phi_ratio", SMC_PHI),
+}
+#: The families whose gains come from :func:`_practitioner_gains`.
+_PRACTITIONERS = ("pid-g", "ct-i", "ct-dob", "tdc", "smc")
 _DIGITS = 4
 
 #: Controller family of each registry name (the ``-1ms`` variants share their gains).
@@ -120,6 +156,7 @@ FAMILIES: dict[str, str] = {
     "dct-exact": "dct", "dct-perturbed": "dct",
     "pd-g": "pd-g",
     "slotine-li": "slotine-li", "slotine-li-1ms": "slotine-li",
+    "pid-g": "pid-g", "ct-i": "ct-i", "ct-dob": "ct-dob", "tdc": "tdc", "smc": "smc",
 }
 
 # exponent of ρ for each gain of an explicit preset; "r" marks a per-step contraction
@@ -130,6 +167,11 @@ _DIMENSION: dict[str, dict[str, int | str]] = {
     "slotine-li": {"lam": 1, "kd": 1},
     "dnn": {"lam": 1, "K": 1},
     "dnf": {"lam": 1, "r0": "r"},
+    "pid-g": {"kp": 2, "kd": 1, "ki": 3},
+    "ct-i": {"kp": 2, "kv": 1, "ki": 3},
+    "ct-dob": {"kp": 2, "kv": 1, "omega_q": 1},
+    "tdc": {"kp": 2, "kv": 1},
+    "smc": {"lam": 1, "k": 2, "phi": 1},
 }
 
 
@@ -242,14 +284,17 @@ def base_bandwidth(arm: ArmScales, delta: float, family: str | None = None) -> n
     return np.minimum(OMEGA_DELTA / delta, effort_bound)
 
 
-def derive_gains(family: str, arm: ArmScales, delta: float, scale: float) -> dict[str, Any]:
+def derive_gains(family: str, arm: ArmScales, delta: float, scale: float,
+                 axis: float | None = None) -> dict[str, Any]:
     """The rule's gains of ``family`` (keyword arguments of its controller or DNFGains).
 
     Args:
-        family: ``ct``, ``dct``, ``pd-g``, ``slotine-li``, ``dnn`` or ``dnf``.
+        family: ``ct``, ``dct``, ``pd-g``, ``slotine-li``, ``dnn``, ``dnf``, ``pid-g``,
+            ``ct-i``, ``ct-dob``, ``tdc`` or ``smc``.
         arm: the arm's :class:`ArmScales`.
         delta: control period δ (s).
         scale: s_c > 0, the bandwidth scale (ω_c = s_c ω).
+        axis: the family's second knob (:data:`SECOND_AXIS`; None: its default).
 
     Returns:
         Per-joint gains as tuples (rounded to 4 significant digits), scalars as floats.
@@ -260,29 +305,60 @@ def derive_gains(family: str, arm: ArmScales, delta: float, scale: float) -> dic
         raise ConfigError(f"unknown gain family {family!r}; known: {', '.join(_DIMENSION)}")
     w = scale * base_bandwidth(arm, delta, family)  # ω_c
     m = arm.inertia
-    r0 = np.exp(-delta * w)  # r = r₀ = exp(−δ ω_c)
+    knob = _knob(family, axis)
+    r0 = np.exp(-delta * w) if axis is None else np.exp(-knob * delta * w)  # r = r₀
     if family == "ct":
-        out = {"kp": w**2, "kv": 2 * ZETA * w}
+        out = {"kp": w**2, "kv": 2 * knob * w}
     elif family == "dct":
         out = {"lam": w, "r": r0}
     elif family == "pd-g":
-        out = {"kp": m * w**2, "kd": 2 * ZETA * m * w}
+        out = {"kp": m * w**2, "kd": 2 * knob * m * w}
     elif family == "slotine-li":
         load = SL_ADAPT_TIME * float(np.sum(m * w**3)) * SL_ADAPT_ERROR**2
-        out = {"lam": w, "kd": 2 * m * w, "gamma": arm.parameters**2 / load}
+        gamma = arm.parameters**2 / load
+        out = {"lam": w, "kd": 2 * m * w, "gamma": gamma if axis is None else knob * gamma}
     elif family == "dnn":
-        out = _dnn_gains(arm, w)
+        out = _dnn_gains(arm, w, None if axis is None else knob)
+    elif family in _PRACTITIONERS:
+        out = _practitioner_gains(family, arm, delta, w, knob)
     else:  # dnf
         out = {"lam": w, "r0": r0}
     return {key: _rounded(value) for key, value in out.items()}
 
 
-def _dnn_gains(arm: ArmScales, w: np.ndarray) -> dict[str, Any]:
+def _knob(family: str, axis: float | None) -> float:
+    """The family's second knob: ``axis``, else its default (:data:`SECOND_AXIS`)."""
+    knob = SECOND_AXIS[family][1] if axis is None else float(axis)
+    if not (math.isfinite(knob) and knob > 0):
+        raise ConfigError(f"{SECOND_AXIS[family][0]} of {family} must be > 0, got {axis!r}")
+    return knob
+
+
+def _practitioner_gains(family: str, arm: ArmScales, delta: float, w: np.ndarray,
+                        knob: float) -> dict[str, Any]:
+    """The gains of pid-g, ct-i, ct-dob, tdc and smc (module docstring, step 4)."""
+    m = arm.inertia
+    if family == "pid-g":
+        return {"kp": m * w**2, "kd": 2 * ZETA * m * w, "ki": knob * m * w**3}
+    if family == "ct-i":
+        return {"kp": w**2, "kv": 2 * ZETA * w, "ki": knob * w**3}
+    if family == "ct-dob":
+        return {"kp": w**2, "kv": 2 * ZETA * w,
+                "omega_q": np.minimum(knob * w, OBSERVER_ALPHA / delta)}
+    if family == "tdc":
+        return {"mbar": TDC_MU * m, "kp": w**2, "kv": 2 * knob * w}
+    k = SMC_K * m * w**2 * E_REF  # smc
+    return {"lam": w, "k": k, "phi": knob * w * E_REF}
+
+
+def _dnn_gains(arm: ArmScales, w: np.ndarray, rates: float | None = None) -> dict[str, Any]:
     effort = np.where(np.isfinite(arm.effort), arm.effort, 1000.0)
     m0 = float(np.min(arm.inertia))  # m₀
     ratio = DNN_OMEGA0 / float(np.mean(w))
     g_d, g_c, g_g = (rate * m0 * ratio**p for rate, p in zip(DNN_RATES, (4, 4, 1),
                                                                  strict=True))
+    if rates is not None:  # the second knob: a factor on the three learning rates
+        g_d, g_c, g_g = rates * g_d, rates * g_c, rates * g_g
     K, eps = 2 * arm.inertia * w, DNN_EPS
     k_s = np.minimum(DNN_KS_PER_EFFORT * effort, 0.5 * eps * K)
     return {"lam": w, "K": K, "k_s": k_s, "eps": eps,

@@ -47,6 +47,7 @@ __all__ = [
     "arm_key",
     "gains_for",
     "is_paper_arm",
+    "preset_axis",
     "preset_scale",
     "presets_digest",
     "rule_gains",
@@ -98,9 +99,18 @@ def preset_scale(arm: str, controller: str) -> float:
     return float(entry["scale"])
 
 
+def preset_axis(arm: str, controller: str) -> float | None:
+    """The second knob of (arm, controller) from :data:`TUNED`
+    (:data:`~nfdi.study.gain_rule.SECOND_AXIS`; None: not tuned, the rule's default)."""
+    entry = TUNED.get(arm, {}).get(SCALE_OF.get(controller, controller)) or {}
+    axis = entry.get("axis")
+    return None if axis is None else float(axis)
+
+
 def rule_gains(robot: Any, box: Any, controller: str, delta: float, *,
                default_delta: float | None = None, q_centre: Any = None,
-               scale: float | None = None, reference: Any = None, effort: Any = None) -> Any:
+               scale: float | None = None, reference: Any = None, effort: Any = None,
+               axis: float | None = None) -> Any:
     """The gains of ``controller`` on ``robot`` at period δ, by the rule and the presets.
 
     Args:
@@ -116,6 +126,8 @@ def rule_gains(robot: Any, box: Any, controller: str, delta: float, *,
             q_c alone).
         effort: the actuators' τ_max in place of the URDF efforts (a scenario's
             ``effort_limit``; None: the URDF's).
+        axis: override the preset's second knob (the tuning search; None: the tuned one,
+            else the rule's default).
 
     Returns:
         ``DNFGains`` for ``dnf``; otherwise a dict of the controller's keyword arguments (the
@@ -134,7 +146,8 @@ def rule_gains(robot: Any, box: Any, controller: str, delta: float, *,
                               f"{arm.n}")
         return _hand_tuned(family, hand, arm, delta)
     s = preset_scale(key, controller) if scale is None else float(scale)
-    gains = derive_gains(family, arm, delta, s)
+    knob = preset_axis(key, controller) if axis is None else axis
+    gains = derive_gains(family, arm, delta, s, knob)
     return _dnf_gains(gains, delta) if family == "dnf" else gains
 
 
@@ -163,7 +176,7 @@ def is_paper_arm(arm: Any) -> bool:
 
 
 def gains_for(arm: Any, controller: str, scale: float | None = None, *,
-              effort: Any = None) -> dict[str, Any]:
+              effort: Any = None, axis: float | None = None) -> dict[str, Any]:
     """Factory keywords of ``controller`` on ``arm`` (anything with ``robot``, ``box``,
     ``delta``; and ``reference`` and ``centre``, which an ArmSetup has): ``{"gains":
     DNFGains}`` for ``dnf``; the DNN's without its box (its factory places the centres over
@@ -172,7 +185,8 @@ def gains_for(arm: Any, controller: str, scale: float | None = None, *,
     ``controller`` is a name of :data:`~nfdi.study.gain_rule.FAMILIES` (its own tuned scale,
     e.g. ``ct-exact``) or a family (``ct``: the scale of its realistic variant,
     ``ct-perturbed``); ``scale`` overrides the preset's s_c (the tuning search); ``effort``
-    the actuators' τ_max the rule designs for (a scenario's ``effort_limit``; None: the URDF's).
+    the actuators' τ_max the rule designs for (a scenario's ``effort_limit``; None: the URDF's);
+    ``axis`` the second knob (:data:`~nfdi.study.gain_rule.SECOND_AXIS`, the tuning search).
     """
     name = controller if controller in FAMILIES else _FAMILY_NAME.get(controller)
     if name is None:
@@ -181,7 +195,7 @@ def gains_for(arm: Any, controller: str, scale: float | None = None, *,
     family = family_of(name)
     gains = rule_gains(arm.robot, arm.box, name, arm.delta, scale=scale,
                        reference=getattr(arm, "reference", None),
-                       q_centre=getattr(arm, "centre", None), effort=effort)
+                       q_centre=getattr(arm, "centre", None), effort=effort, axis=axis)
     if family == "dnf":
         return {"gains": gains}
     return {k: v for k, v in gains.items() if k not in ("box", "grid_q", "grid_qv")}
@@ -189,7 +203,8 @@ def gains_for(arm: Any, controller: str, scale: float | None = None, *,
 
 #: The registry name whose tuned scale a family's factory gets (the realistic variant).
 _FAMILY_NAME = {"dnf": "dnf", "dnn": "dnn", "ct": "ct-perturbed", "dct": "dct-perturbed",
-                "pd-g": "pd-g", "slotine-li": "slotine-li"}
+                "pd-g": "pd-g", "slotine-li": "slotine-li", "pid-g": "pid-g", "ct-i": "ct-i",
+                "ct-dob": "ct-dob", "tdc": "tdc", "smc": "smc"}
 
 
 def presets_digest(arm: Any, controller: str) -> str:

@@ -389,7 +389,8 @@ def _dct(ctx: BuildContext, model: str = "perturbed", velocity_estimate: Any = N
                      gains_of="nfdi.control.baselines:PDGravityController")
 def _pd_g(ctx: BuildContext, model: str = "nominal", velocity_estimate: Any = None,
           latency: Any = 0, latency_model: str | None = "perturbed", **gains: Any) -> Any:
-    """PD + gravity compensation from the known robot (default the nominal arm)."""
+    """PD + gravity compensation from the known robot (default the nominal arm: in the suite the
+    plant's rigid-body model, an oracle gravity; ``pd`` is the perturbed one)."""
     from nfdi.control.baselines import PDGravityController
 
     robot, label = ctx.known_robot(model)
@@ -412,6 +413,97 @@ def _slotine_li(ctx: BuildContext, model: str = "perturbed", velocity_estimate: 
     return _extended(ctx, ctrl, velocity_estimate, latency, latency_model, robot, label)
 
 
+# ---------------------------------------------------------------- practitioners' baselines
+# (docs/src/theory.md §9.11): each on the perturbed robot unless model= says otherwise
+
+
+@register_controller("pid-g", seeded=True, presets=True,
+                     law_module="nfdi.control.baselines.integral",
+                     gains_of="nfdi.control.baselines:PIDGravityController")
+def _pid_g(ctx: BuildContext, model: str = "perturbed", velocity_estimate: Any = None,
+           latency: Any = 0, latency_model: str | None = None, **gains: Any) -> Any:
+    """PD + gravity + clamped integral (anti-windup), ĝ of the known robot (default perturbed)."""
+    from nfdi.control.baselines import PIDGravityController
+
+    robot, label = ctx.known_robot(model)
+    ctrl = PIDGravityController(robot, ctx.delta, name=ctx.name, model_label=label, **gains)
+    return _extended(ctx, ctrl, velocity_estimate, latency, latency_model, robot, label)
+
+
+@register_controller("ct-i", seeded=True, presets=True,
+                     law_module="nfdi.control.baselines.integral",
+                     gains_of="nfdi.control.baselines:ComputedTorqueIntegralController")
+def _ct_i(ctx: BuildContext, model: str = "perturbed", velocity_estimate: Any = None,
+          latency: Any = 0, latency_model: str | None = None, **gains: Any) -> Any:
+    """Computed torque + clamped integral of e on the known robot (default perturbed)."""
+    from nfdi.control.baselines import ComputedTorqueIntegralController
+
+    robot, label = ctx.known_robot(model)
+    ctrl = ComputedTorqueIntegralController(robot, ctx.delta, name=ctx.name, model_label=label,
+                                            **gains)
+    return _extended(ctx, ctrl, velocity_estimate, latency, latency_model, robot, label)
+
+
+@register_controller("ct-dob", seeded=True, presets=True,
+                     law_module="nfdi.control.baselines.disturbance_observer",
+                     gains_of="nfdi.control.baselines:ComputedTorqueDOBController")
+def _ct_dob(ctx: BuildContext, model: str = "perturbed", velocity_estimate: Any = None,
+            latency: Any = 0, latency_model: str | None = None, check: bool = True,
+            **gains: Any) -> Any:
+    """Computed torque + momentum disturbance observer on the known robot (default perturbed),
+    ω_Q lowered until the observer loop is stable along the reference (``check=``)."""
+    from nfdi.control.baselines import ComputedTorqueDOBController
+
+    robot, label = ctx.known_robot(model)
+    if check and "omega_q" in gains:
+        gains["omega_q"] = stable_observer_bandwidth(ctx, robot, gains["omega_q"])
+    ctrl = ComputedTorqueDOBController(robot, ctx.delta, name=ctx.name, model_label=label,
+                                       **gains)
+    return _extended(ctx, ctrl, velocity_estimate, latency, latency_model, robot, label)
+
+
+def stable_observer_bandwidth(ctx: BuildContext, robot: Any, omega_q: Any) -> tuple:
+    """ω_Q × 0.8^j, the first j ≥ 0 whose observer loop I − δ K_O D̂ D̄⁻¹ has a spectral radius
+    ≤ RADIUS_MAX at the reference's positions (D̂ the known robot's, D̄ the nominal arm's, which
+    the gain rule reads: docs/src/theory.md §9.11)."""
+    import numpy as np
+
+    from nfdi.control.baselines.disturbance_observer import RADIUS_MAX, observer_radius
+    from nfdi.study.gain_rule import reference_positions
+
+    reference = getattr(ctx.arm, "reference", None)
+    positions = ([ctx.arm.centre] if reference is None else
+                 reference_positions(reference, samples=21))
+    w = np.broadcast_to(np.asarray(omega_q, dtype=float), (robot.n,)).copy()
+    for _ in range(40):
+        if observer_radius(robot, ctx.arm.robot, ctx.delta, w, positions) <= RADIUS_MAX:
+            break
+        w = 0.8 * w
+    return tuple(float(f"{v:.4g}") for v in w)
+
+
+@register_controller("tdc", presets=True, law_module="nfdi.control.baselines.time_delay",
+                     gains_of="nfdi.control.baselines:TimeDelayController")
+def _tdc(ctx: BuildContext, **gains: Any) -> Any:
+    """Time-delay control: u(k−1) + M̄ (a_cmd − last q̈), no model (M̄ a gain of the rule)."""
+    from nfdi.control.baselines import TimeDelayController
+
+    return TimeDelayController(ctx.arm.robot.n, ctx.delta, name=ctx.name, **gains)
+
+
+@register_controller("smc", seeded=True, presets=True,
+                     law_module="nfdi.control.baselines.sliding_mode",
+                     gains_of="nfdi.control.baselines:SlidingModeController")
+def _smc(ctx: BuildContext, model: str = "perturbed", velocity_estimate: Any = None,
+         latency: Any = 0, latency_model: str | None = None, **gains: Any) -> Any:
+    """Boundary-layer sliding mode on the known robot's rnea (default perturbed)."""
+    from nfdi.control.baselines import SlidingModeController
+
+    robot, label = ctx.known_robot(model)
+    ctrl = SlidingModeController(robot, ctx.delta, name=ctx.name, model_label=label, **gains)
+    return _extended(ctx, ctrl, velocity_estimate, latency, latency_model, robot, label)
+
+
 register_alias("dnn-1ms", "dnn", "dnn at δ = 1 ms", delta=0.001)
 register_alias("ct-exact", "ct", "ct with the exact plant model (payload included)",
                seeded=False, model="exact")
@@ -429,7 +521,8 @@ register_alias("dnf+obs", "dnf", "dnf with the velocity estimate on its priors' 
 register_alias("dnf-raw", "dnf", "dnf without the velocity estimate (the measurement as given)",
                velocity_estimate=None)
 _GAINS_OF.update({"dnf+obs": "dnf", "dnf-raw": "dnf"})
-for _name in ("ct-perturbed", "dct-perturbed", "slotine-li", "ct-exact", "dct-exact"):
+for _name in ("ct-perturbed", "dct-perturbed", "slotine-li", "ct-exact", "dct-exact",
+              "pid-g", "ct-i", "ct-dob", "smc"):
     register_alias(f"{_name}+obs", _name, f"{_name} with the velocity estimate on its own robot",
                    velocity_estimate="on")
     _GAINS_OF[f"{_name}+obs"] = _name
@@ -440,7 +533,8 @@ register_alias("pd-g+obs", "pd-g", "pd-g with the velocity estimate on the pertu
 _GAINS_OF["pd-g+obs"] = "pd-g"
 # told the scenario's latency: the state predictor on the controller's own model (theory.md
 # §9.10; the -exact ones predict with the plant's rigid-body model: oracles)
-for _name in ("dnf", "ct-perturbed", "dct-perturbed", "slotine-li", "ct-exact", "dct-exact"):
+for _name in ("dnf", "ct-perturbed", "dct-perturbed", "slotine-li", "ct-exact", "dct-exact",
+              "pid-g", "ct-i", "ct-dob", "smc"):
     register_alias(f"{_name}+pred", _name, f"{_name} told the scenario's latency (the state "
                    "predictor on its own model)", latency="scenario")
     _GAINS_OF[f"{_name}+pred"] = _name

@@ -9,6 +9,9 @@ The table ships with nfdi as the package data file ``nfdi/study/tuned_gains.json
      "tuned": {arm: {controller: {"scale": s_c, "score": rad, "meets": bool, "delta": s,
                                   "source": i}}}}
 
+An entry of a controller with a second tuned knob (``pid-g``, ``ct-i``, ``ct-dob``, ``tdc``,
+``smc``: :data:`nfdi.study.gain_rule.SECOND_AXIS`) also has ``"axis"``: the knob's value.
+
 ``tuned[arm][controller]`` is one search's answer: the scale s_c, its tuning score (the mean
 RMS error after 1 s, rad; null when every candidate diverged), whether it meets the tracking
 criterion and the δ it was tuned at; ``source`` indexes ``sources``, the provenance of the
@@ -36,6 +39,13 @@ VERSION = 1
 #: The file name of the shipped table (package data of nfdi.study).
 PACKAGE_FILE = "tuned_gains.json"
 _ENTRY_KEYS = ("scale", "score", "meets", "delta")
+#: Optional entry keys: the second knob the search chose (nfdi.study.gain_rule.SECOND_AXIS).
+_OPTIONAL_KEYS = ("axis",)
+
+
+def _entry(entry: Mapping[str, Any]) -> dict[str, Any]:
+    return {**{k: entry[k] for k in _ENTRY_KEYS},
+            **{k: entry[k] for k in _OPTIONAL_KEYS if entry.get(k) is not None}}
 
 
 def load(path: str | Path | None = None) -> dict[str, Any]:
@@ -74,7 +84,7 @@ def _check(doc: Any, where: str) -> None:
 
 def tuned_entries(doc: Mapping[str, Any]) -> dict[str, dict[str, dict[str, Any]]]:
     """``{arm: {controller: {"scale", "score", "meets", "delta"}}}`` of a table document."""
-    return {arm: {ctrl: {k: entry[k] for k in _ENTRY_KEYS} for ctrl, entry in entries.items()}
+    return {arm: {ctrl: _entry(entry) for ctrl, entry in entries.items()}
             for arm, entries in doc["tuned"].items()}
 
 
@@ -94,7 +104,7 @@ def merge(old: Mapping[str, Any] | None, entries: Mapping[str, Mapping[str, Any]
             tuned[arm] = {c: dict(e, source=("old", e["source"])) for c, e in ctrls.items()}
     for arm, ctrls in entries.items():
         for ctrl, entry in ctrls.items():
-            tuned.setdefault(arm, {})[ctrl] = {**{k: entry[k] for k in _ENTRY_KEYS},
+            tuned.setdefault(arm, {})[ctrl] = {**_entry(entry),
                                                "source": ("new", 0)}
     for ctrls in tuned.values():
         for entry in ctrls.values():

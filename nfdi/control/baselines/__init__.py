@@ -6,6 +6,11 @@
   discrete model of docs/src/theory.md §1 with designed S(k+1) = r S(k).
 - :class:`PDGravityController` — PD plus nominal gravity compensation.
 - :class:`SlotineLiController` — Slotine–Li adaptive control with Pinocchio's regressor.
+- :class:`PIDGravityController`, :class:`ComputedTorqueIntegralController` — PD + gravity and
+  computed torque with a clamped integral (anti-windup); :class:`ComputedTorqueDOBController`
+  — computed torque with a momentum disturbance observer; :class:`TimeDelayController` —
+  time-delay control; :class:`SlidingModeController` — boundary-layer sliding mode
+  (docs/src/theory.md §9.11).
 """
 
 from nfdi.control.baselines._rbf import RBFLayer
@@ -13,15 +18,27 @@ from nfdi.control.baselines.computed_torque import (
     ComputedTorqueController,
     DiscreteComputedTorqueController,
 )
+from nfdi.control.baselines.disturbance_observer import ComputedTorqueDOBController
 from nfdi.control.baselines.dnn import DNNController
+from nfdi.control.baselines.integral import (
+    ComputedTorqueIntegralController,
+    PIDGravityController,
+)
 from nfdi.control.baselines.pd import PDGravityController
+from nfdi.control.baselines.sliding_mode import SlidingModeController
 from nfdi.control.baselines.slotine_li import SlotineLiController
+from nfdi.control.baselines.time_delay import TimeDelayController
 
 __all__ = [
     "ComputedTorqueController",
+    "ComputedTorqueDOBController",
+    "ComputedTorqueIntegralController",
     "DNNController",
     "DiscreteComputedTorqueController",
     "PDGravityController",
+    "PIDGravityController",
     "RBFLayer",
+    "SlidingModeController",
     "SlotineLiController",
+    "TimeDelayController",
 ]

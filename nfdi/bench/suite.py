@@ -64,8 +64,11 @@ ARMS: tuple[str, ...] = ("two_link", "ur5", "ur10", "panda", "kinova", "xarm7", 
 CONTROLLERS: tuple[str, ...] = (
     "dnf", "dnn", "dnn-1ms", "ct-exact", "ct-nominal", "ct-perturbed", "dct-exact",
     "dct-perturbed", "pd-g", "slotine-li", "slotine-li-1ms",
-    "pid-g", "ct-i", "ct-dob", "tdc", "smc",
+    "pid-g", "ct-i", "ct-dob", "tdc", "smc", "dnf-hand",
 )
+#: Rows of the arms with hand-tuned gains only (two_link: the suite's other rows take the
+#: rule's tuned gains there, ``ArmSetup(hand_tuned=False)``).
+HAND_ROWS = {"dnf-hand": ("two_link",)}
 #: δ of the sweep (s).
 DELTAS: tuple[float, ...] = (0.001, 0.002, 0.005, 0.01, 0.02)
 DURATION = 10.0
@@ -118,6 +121,8 @@ class BenchSpec:
         from nfdi.study.runner import RunSpec
 
         arm: dict[str, Any] = {"delta": self.delta, "polish": self.polish}
+        if self.arm in HAND_ROWS["dnf-hand"]:  # the rule's gains beside the dnf-hand row
+            arm["hand_tuned"] = False
         if model_cache is not None:
             arm["model_cache"] = str(model_cache)
         plant = plant_options(suite_robot(self.arm), self.scenario)
@@ -180,6 +185,8 @@ def _check_plan(controllers: Sequence[str], scenarios: Sequence[str], seeds: int
 def _cell(arm: str, ctrl: str, scen: str, k: int, T: float) -> list[BenchSpec]:
     from nfdi.study.registry import is_seeded
 
+    if arm not in HAND_ROWS.get(ctrl, (arm,)):
+        return []  # a hand-tuned row of another arm
     variant = variant_of(ctrl)
     if variant is not None and scen not in VARIANT_SCENARIOS[variant[1]]:
         return []  # X+pred in the latency scenarios only, X+obs and X-raw in encoder only

@@ -150,7 +150,7 @@ _DIGITS = 4
 
 #: Controller family of each registry name (the ``-1ms`` variants share their gains).
 FAMILIES: dict[str, str] = {
-    "dnf": "dnf",
+    "dnf": "dnf", "dnf-hand": "dnf",
     "dnn": "dnn", "dnn-1ms": "dnn",
     "ct-exact": "ct", "ct-nominal": "ct", "ct-perturbed": "ct",
     "dct-exact": "dct", "dct-perturbed": "dct",

@@ -89,6 +89,8 @@ def arm_key(robot: Any) -> str:
 #: Controllers that take another one's tuned scale: the -1ms variants are the same controller
 #: sampled faster; ct-nominal is ct-exact on the tuning scenario's nominal plant.
 SCALE_OF = {"dnn-1ms": "dnn", "slotine-li-1ms": "slotine-li", "ct-nominal": "ct-exact"}
+#: Names that always take the hand-tuned gains (the benchmark's two-link ``dnf (hand)`` row).
+HAND_NAMES = frozenset({"dnf-hand"})
 
 
 def preset_scale(arm: str, controller: str) -> float:
@@ -110,7 +112,7 @@ def preset_axis(arm: str, controller: str) -> float | None:
 def rule_gains(robot: Any, box: Any, controller: str, delta: float, *,
                default_delta: float | None = None, q_centre: Any = None,
                scale: float | None = None, reference: Any = None, effort: Any = None,
-               axis: float | None = None) -> Any:
+               axis: float | None = None, hand: bool = True) -> Any:
     """The gains of ``controller`` on ``robot`` at period δ, by the rule and the presets.
 
     Args:
@@ -128,6 +130,8 @@ def rule_gains(robot: Any, box: Any, controller: str, delta: float, *,
             ``effort_limit``; None: the URDF's).
         axis: override the preset's second knob (the tuning search; None: the tuned one,
             else the rule's default).
+        hand: the hand-tuned gains where the arm has them (:data:`HAND_TUNED`); False: the
+            rule's (``dnf-hand`` takes the hand-tuned ones whatever ``hand`` says).
 
     Returns:
         ``DNFGains`` for ``dnf``; otherwise a dict of the controller's keyword arguments (the
@@ -139,12 +143,15 @@ def rule_gains(robot: Any, box: Any, controller: str, delta: float, *,
     path = None if reference is None else reference_positions(reference)
     arm = ArmScales.from_robot(robot, box, q_centre, reference_q=path, effort=effort)
     key = arm_key(robot)
-    hand = HAND_TUNED.get(key, {}).get(family)
-    if hand is not None and scale is None:
+    hand_gains = HAND_TUNED.get(key, {}).get(family)
+    if controller in HAND_NAMES and (hand_gains is None or scale is not None):
+        raise ConfigError(f"{controller!r} is the hand-tuned {family} of "
+                          f"{', '.join(HAND_TUNED)}; {key!r} has no hand-tuned gains")
+    if hand_gains is not None and scale is None and (hand or controller in HAND_NAMES):
         if arm.n != 2:
             raise ConfigError(f"hand-tuned presets of {key!r} are for 2 joints; the robot has "
                               f"{arm.n}")
-        return _hand_tuned(family, hand, arm, delta)
+        return _hand_tuned(family, hand_gains, arm, delta)
     s = preset_scale(key, controller) if scale is None else float(scale)
     knob = preset_axis(key, controller) if axis is None else axis
     gains = derive_gains(family, arm, delta, s, knob)
@@ -176,7 +183,8 @@ def is_paper_arm(arm: Any) -> bool:
 
 
 def gains_for(arm: Any, controller: str, scale: float | None = None, *,
-              effort: Any = None, axis: float | None = None) -> dict[str, Any]:
+              effort: Any = None, axis: float | None = None,
+              hand: bool = True) -> dict[str, Any]:
     """Factory keywords of ``controller`` on ``arm`` (anything with ``robot``, ``box``,
     ``delta``; and ``reference`` and ``centre``, which an ArmSetup has): ``{"gains":
     DNFGains}`` for ``dnf``; the DNN's without its box (its factory places the centres over
@@ -186,7 +194,8 @@ def gains_for(arm: Any, controller: str, scale: float | None = None, *,
     e.g. ``ct-exact``) or a family (``ct``: the scale of its realistic variant,
     ``ct-perturbed``); ``scale`` overrides the preset's s_c (the tuning search); ``effort``
     the actuators' τ_max the rule designs for (a scenario's ``effort_limit``; None: the URDF's);
-    ``axis`` the second knob (:data:`~nfdi.study.gain_rule.SECOND_AXIS`, the tuning search).
+    ``axis`` the second knob (:data:`~nfdi.study.gain_rule.SECOND_AXIS`, the tuning search);
+    ``hand`` whether hand-tuned gains (:data:`HAND_TUNED`) apply where they exist.
     """
     name = controller if controller in FAMILIES else _FAMILY_NAME.get(controller)
     if name is None:
@@ -195,7 +204,8 @@ def gains_for(arm: Any, controller: str, scale: float | None = None, *,
     family = family_of(name)
     gains = rule_gains(arm.robot, arm.box, name, arm.delta, scale=scale,
                        reference=getattr(arm, "reference", None),
-                       q_centre=getattr(arm, "centre", None), effort=effort, axis=axis)
+                       q_centre=getattr(arm, "centre", None), effort=effort, axis=axis,
+                       hand=hand)
     if family == "dnf":
         return {"gains": gains}
     return {k: v for k, v in gains.items() if k not in ("box", "grid_q", "grid_qv")}

@@ -505,6 +505,8 @@ def _smc(ctx: BuildContext, model: str = "perturbed", velocity_estimate: Any = N
 
 
 register_alias("dnn-1ms", "dnn", "dnn at δ = 1 ms", delta=0.001)
+register_alias("dnf-hand", "dnf", "dnf with the two-link arm's hand-tuned gains (theory.md §8), "
+               "whatever the arm's presets")
 register_alias("ct-exact", "ct", "ct with the exact plant model (payload included)",
                seeded=False, model="exact")
 register_alias("ct-nominal", "ct", "ct with the nominal model", seeded=False, model="nominal")

@@ -130,6 +130,9 @@ class ArmSetup:
             with its numbers, as is its absence).
         strict: the pre-flight check of every scenario built (:mod:`nfdi.study.preflight`)
             raises :class:`~nfdi.errors.PreflightError` instead of warning.
+        hand_tuned: the shipped two-link arm's hand-tuned gains (docs/src/theory.md §8) where
+            they exist (the default: ``nfdi reproduce``, ``nfdi compare``); False: the gain
+            rule's tuned gains there too (the benchmark suite, beside its ``dnf-hand`` row).
 
     One extraction serves every δ: the model and the physical priors at another period are
     the first ones re-timed (:mod:`nfdi.fuzzy.retime`; equal to a fresh extraction).
@@ -169,6 +172,7 @@ class ArmSetup:
         soft_start: float = SOFT_START,
         centre: Sequence[float] | None = None,
         strict: bool = False,
+        hand_tuned: bool = True,
     ) -> None:
         self.robot = load_robot(robot) if isinstance(robot, str) else robot
         self.delta = positive_period(default_delta(self.robot) if delta is None else delta,
@@ -194,6 +198,7 @@ class ArmSetup:
         if not (np.isfinite(self.soft_start) and self.soft_start >= 0):
             raise ConfigError(f"ArmSetup soft_start (T_s) must be ≥ 0 s, got {soft_start!r}")
         self.strict = bool(strict)
+        self.hand_tuned = bool(hand_tuned)
         self._centre = None if centre is None else np.array(centre, dtype=float)
         if self._centre is not None and self._centre.shape != (self.robot.n,):
             raise ConfigError(f"ArmSetup centre must have one value per joint ({self.robot.n}), "
@@ -320,9 +325,7 @@ class ArmSetup:
         actuators' ``effort`` limits, e.g. a scenario's ``effort_limit``; None: the URDF's)."""
         from nfdi.study.presets import gains_for
 
-        if effort is None:
-            return gains_for(self, controller)
-        return gains_for(self, controller, effort=effort)
+        return gains_for(self, controller, effort=effort, hand=self.hand_tuned)
 
     # ------------------------------------------------------------------ scenario
     def sine(self, amplitude: float = 0.3, frequency: float = 1.0) -> Any:

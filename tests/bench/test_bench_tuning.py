@@ -28,6 +28,9 @@ def test_retune_writes_the_table_and_with_the_flag_the_package_data(tmp_path, mo
     assert source["commit"] is None and len(source["date"]) == 10  # no git checkout here
     search = json.loads((out / "tuning.jsonl").read_text().splitlines()[0])
     assert entry["scale"] == search["scale"] and entry["delta"] == 0.02
+    assert entry["axis"] == search["axis"] and search["axis_name"] == "zeta"  # K_d = 2ζ m ω
+    assert search["candidate_count"] == len(search["candidates"]) == 32
+    assert len(search["candidate_values"]["zeta"]) == 4
     old = tuned_table.tuned_entries(TUNED_TABLE)
     assert {a: c for a, c in tuned_table.tuned_entries(table).items() if a != "two_link"} == old
 

@@ -417,17 +417,26 @@ def _slotine_li(ctx: BuildContext, model: str = "perturbed", velocity_estimate: 
 # (docs/src/theory.md §9.11): each on the perturbed robot unless model= says otherwise
 
 
+def _on_known_robot(ctx: BuildContext, cls_name: str, model: str, velocity_estimate: Any,
+                    latency: Any, latency_model: str | None, **gains: Any) -> Any:
+    """``nfdi.control.baselines.<cls_name>(robot, δ, ...)`` on the robot ``model`` names, behind
+    the predictor and the velocity estimate when asked (:func:`_extended`)."""
+    from nfdi.control import baselines
+
+    robot, label = ctx.known_robot(model)
+    ctrl = getattr(baselines, cls_name)(robot, ctx.delta, name=ctx.name, model_label=label,
+                                        **gains)
+    return _extended(ctx, ctrl, velocity_estimate, latency, latency_model, robot, label)
+
+
 @register_controller("pid-g", seeded=True, presets=True,
                      law_module="nfdi.control.baselines.integral",
                      gains_of="nfdi.control.baselines:PIDGravityController")
 def _pid_g(ctx: BuildContext, model: str = "perturbed", velocity_estimate: Any = None,
            latency: Any = 0, latency_model: str | None = None, **gains: Any) -> Any:
     """PD + gravity + clamped integral (anti-windup), ĝ of the known robot (default perturbed)."""
-    from nfdi.control.baselines import PIDGravityController
-
-    robot, label = ctx.known_robot(model)
-    ctrl = PIDGravityController(robot, ctx.delta, name=ctx.name, model_label=label, **gains)
-    return _extended(ctx, ctrl, velocity_estimate, latency, latency_model, robot, label)
+    return _on_known_robot(ctx, "PIDGravityController", model, velocity_estimate, latency,
+                           latency_model, **gains)
 
 
 @register_controller("ct-i", seeded=True, presets=True,
@@ -436,12 +445,8 @@ def _pid_g(ctx: BuildContext, model: str = "perturbed", velocity_estimate: Any =
 def _ct_i(ctx: BuildContext, model: str = "perturbed", velocity_estimate: Any = None,
           latency: Any = 0, latency_model: str | None = None, **gains: Any) -> Any:
     """Computed torque + clamped integral of e on the known robot (default perturbed)."""
-    from nfdi.control.baselines import ComputedTorqueIntegralController
-
-    robot, label = ctx.known_robot(model)
-    ctrl = ComputedTorqueIntegralController(robot, ctx.delta, name=ctx.name, model_label=label,
-                                            **gains)
-    return _extended(ctx, ctrl, velocity_estimate, latency, latency_model, robot, label)
+    return _on_known_robot(ctx, "ComputedTorqueIntegralController", model, velocity_estimate,
+                           latency, latency_model, **gains)
 
 
 @register_controller("ct-dob", seeded=True, presets=True,
@@ -452,14 +457,11 @@ def _ct_dob(ctx: BuildContext, model: str = "perturbed", velocity_estimate: Any 
             **gains: Any) -> Any:
     """Computed torque + momentum disturbance observer on the known robot (default perturbed),
     ω_Q lowered until the observer loop is stable along the reference (``check=``)."""
-    from nfdi.control.baselines import ComputedTorqueDOBController
-
-    robot, label = ctx.known_robot(model)
     if check and "omega_q" in gains:
+        robot, _ = ctx.known_robot(model)
         gains["omega_q"] = stable_observer_bandwidth(ctx, robot, gains["omega_q"])
-    ctrl = ComputedTorqueDOBController(robot, ctx.delta, name=ctx.name, model_label=label,
-                                       **gains)
-    return _extended(ctx, ctrl, velocity_estimate, latency, latency_model, robot, label)
+    return _on_known_robot(ctx, "ComputedTorqueDOBController", model, velocity_estimate,
+                           latency, latency_model, **gains)
 
 
 def stable_observer_bandwidth(ctx: BuildContext, robot: Any, omega_q: Any) -> tuple:
@@ -497,11 +499,8 @@ def _tdc(ctx: BuildContext, **gains: Any) -> Any:
 def _smc(ctx: BuildContext, model: str = "perturbed", velocity_estimate: Any = None,
          latency: Any = 0, latency_model: str | None = None, **gains: Any) -> Any:
     """Boundary-layer sliding mode on the known robot's rnea (default perturbed)."""
-    from nfdi.control.baselines import SlidingModeController
-
-    robot, label = ctx.known_robot(model)
-    ctrl = SlidingModeController(robot, ctx.delta, name=ctx.name, model_label=label, **gains)
-    return _extended(ctx, ctrl, velocity_estimate, latency, latency_model, robot, label)
+    return _on_known_robot(ctx, "SlidingModeController", model, velocity_estimate, latency,
+                           latency_model, **gains)
 
 
 register_alias("dnn-1ms", "dnn", "dnn at δ = 1 ms", delta=0.001)

@@ -43,6 +43,7 @@ from __future__ import annotations
 import concurrent.futures as cf
 import datetime as _dt
 import functools
+import itertools
 import json
 import math
 import time
@@ -239,10 +240,11 @@ def choose(table: list[dict[str, Any]]) -> dict[str, Any]:
     """The chosen candidate: lowest score among the admissible ones with a margin — the next
     larger scale at the same second knob is admissible too (the largest candidate has no such
     evidence) —, else the lowest admissible score, else the lowest score."""
-    ok = {(c.get("axis"), c["scale"]): c["admissible"] for c in table}
-    larger = {s: CANDIDATES[i + 1] for i, s in enumerate(CANDIDATES[:-1])}
-    margin = [c for c in table if c["admissible"]
-              and ok.get((c.get("axis"), larger.get(c["scale"])), False)]
+    margin = []
+    for knob in dict.fromkeys(c.get("axis") for c in table):
+        row = sorted((c for c in table if c.get("axis") == knob), key=lambda c: c["scale"])
+        margin += [c for c, up in itertools.pairwise(row)
+                   if c["admissible"] and up["admissible"]]
     pool = margin or [c for c in table if c["admissible"]] or table
     return min(pool, key=lambda c: c["score"])
 

@@ -129,3 +129,20 @@ def test_two_link_suite_rows_take_the_rule_beside_the_hand_row():
     assert ArmSetup.paper().gains("dnf")["gains"] == DNFGains.tuned()
     with pytest.raises(ConfigError, match="hand-tuned"):
         ArmSetup("ur5").gains("dnf-hand")
+
+
+def test_the_margin_is_the_next_larger_scale_at_the_same_knob():
+    """(1, 0.3) scores best but (2, 0.3) above it is not admissible, so the best with a
+    margin is (1, 1.0) — (2, 1.0) has no larger neighbour; with no margin anywhere the
+    lowest admissible score wins."""
+    from nfdi.bench.tuning import choose
+
+    def cand(scale, axis, score, ok):
+        return {"scale": scale, "axis": axis, "score": score, "admissible": ok}
+
+    table = [cand(0.5, 0.3, 3.0, True), cand(1.0, 0.3, 1.0, True), cand(2.0, 0.3, 0.5, False),
+             cand(0.5, 1.0, 4.0, True), cand(1.0, 1.0, 2.5, True), cand(2.0, 1.0, 2.0, True)]
+    assert (choose(table)["scale"], choose(table)["axis"]) == (1.0, 1.0)
+    table[1] = cand(1.0, 0.3, 1.0, False)
+    table[4] = cand(1.0, 1.0, 2.5, False)
+    assert (choose(table)["scale"], choose(table)["axis"]) == (2.0, 1.0)  # no margin anywhere

@@ -325,7 +325,10 @@ class ArmSetup:
         actuators' ``effort`` limits, e.g. a scenario's ``effort_limit``; None: the URDF's)."""
         from nfdi.study.presets import gains_for
 
-        return gains_for(self, controller, effort=effort, hand=self.hand_tuned)
+        options: dict[str, Any] = {} if effort is None else {"effort": effort}
+        if not self.hand_tuned:
+            options["hand"] = False
+        return gains_for(self, controller, **options)
 
     # ------------------------------------------------------------------ scenario
     def sine(self, amplitude: float = 0.3, frequency: float = 1.0) -> Any:

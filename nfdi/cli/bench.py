@@ -28,6 +28,13 @@ from nfdi.cli._types import NameList, positive_float
 __all__ = ["register", "run"]
 
 
+def suite_controllers() -> tuple[str, ...]:
+    """The suite's default controllers (:data:`nfdi.bench.suite.CONTROLLERS`)."""
+    from nfdi.bench.suite import CONTROLLERS
+
+    return CONTROLLERS
+
+
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``bench`` sub-command."""
     from nfdi.cli._help import plain_text
@@ -39,8 +46,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="two_link, example-robot-data names or URDF files, separated by spaces "
                    "or commas (default: the 8 suite arms; quick tier: two_link ur5 panda)")
     p.add_argument("--controllers", nargs="+", action=NameList, default=None, metavar="NAME",
-                   help="registry names, separated by spaces or commas (default: all 11; "
-                   "quick tier: dnf ct-perturbed pd-g)")
+                   help="registry names, separated by spaces or commas (default: all "
+                   f"{len(suite_controllers())}; quick tier: dnf ct-perturbed pd-g)")
     p.add_argument("--scenarios", nargs="+", action=NameList, default=None, metavar="NAME",
                    help=f"{' '.join(SCENARIOS)}, separated by spaces or commas (default: "
                    "all; quick tier: nominal payload; X+pred rows run in the latency "

@@ -465,22 +465,28 @@ def _ct_dob(ctx: BuildContext, model: str = "perturbed", velocity_estimate: Any 
 
 
 def stable_observer_bandwidth(ctx: BuildContext, robot: Any, omega_q: Any) -> tuple:
-    """ω_Q × 0.8^j, the first j ≥ 0 whose observer loop I − δ K_O D̂ D̄⁻¹ has a spectral radius
-    ≤ RADIUS_MAX at the reference's positions (D̂ the known robot's, D̄ the nominal arm's, which
-    the gain rule reads: docs/src/theory.md §9.11)."""
+    """ω_Q × 0.8^j for the first j = 0..19 whose observer loop I − δ K_O D̂ D̄⁻¹ contracts at the
+    reference's positions (D̂ the known robot's, D̄ the nominal arm's, which the gain rule reads:
+    docs/src/theory.md §9.11): spectral radius ≤ max(RADIUS_MAX, 1 − ½ δ min ω_Q) — at least
+    half the slowest designed rate; where none does, the j of the smallest radius."""
     import numpy as np
 
-    from nfdi.control.baselines.disturbance_observer import RADIUS_MAX, observer_radius
+    from nfdi.control.baselines.disturbance_observer import observer_admits, observer_radius
     from nfdi.study.gain_rule import reference_positions
 
     reference = getattr(ctx.arm, "reference", None)
     positions = ([ctx.arm.centre] if reference is None else
                  reference_positions(reference, samples=21))
-    w = np.broadcast_to(np.asarray(omega_q, dtype=float), (robot.n,)).copy()
-    for _ in range(40):
-        if observer_radius(robot, ctx.arm.robot, ctx.delta, w, positions) <= RADIUS_MAX:
+    w0 = np.broadcast_to(np.asarray(omega_q, dtype=float), (robot.n,))
+    tried = []
+    for j in range(20):
+        w = w0 * 0.8**j
+        radius = observer_radius(robot, ctx.arm.robot, ctx.delta, w, positions)
+        if observer_admits(radius, ctx.delta, w):
             break
-        w = 0.8 * w
+        tried.append((radius, j))
+    else:
+        w = w0 * 0.8 ** min(tried)[1]
     return tuple(float(f"{v:.4g}") for v in w)
 
 

@@ -93,8 +93,9 @@ def test_the_tuned_table_reads_a_second_knob():
 
 
 def test_ct_dob_factory_lowers_omega_q_until_the_observer_loop_is_stable():
-    """ω_Q × 0.8^j, the first j with ρ(I − δ K_O D̂ D̄⁻¹) ≤ 0.9 along the reference."""
-    from nfdi.control.baselines.disturbance_observer import RADIUS_MAX, observer_radius
+    """ω_Q × 0.8^j, the first j whose loop I − δ K_O D̂ D̄⁻¹ contracts enough along the
+    reference (observer_admits)."""
+    from nfdi.control.baselines.disturbance_observer import observer_admits, observer_radius
     from nfdi.study import ArmSetup
     from nfdi.study.gain_rule import reference_positions
 
@@ -104,8 +105,10 @@ def test_ct_dob_factory_lowers_omega_q_until_the_observer_loop_is_stable():
     known = arm.perturbed_robot(0)
     where = reference_positions(arm.reference, samples=21)
     assert np.all(w < 99.0)
-    assert observer_radius(known, arm.robot, arm.delta, w, where) <= RADIUS_MAX
-    assert observer_radius(known, arm.robot, arm.delta, w / 0.8, where) > RADIUS_MAX * 0.999
+    assert observer_admits(observer_radius(known, arm.robot, arm.delta, w, where), arm.delta, w)
+    up = np.asarray(w) / 0.8  # the step before (4 significant digits of w)
+    assert not observer_admits(observer_radius(known, arm.robot, arm.delta, up * 0.999, where),
+                               arm.delta, up)
     unchecked = arm.controller("ct-dob", seed=0, omega_q=99.0, check=False)
     assert np.all(unchecked.omega_q == 99.0)
 

@@ -15,7 +15,7 @@ a first-order filter of bandwidth ω_Q = K_O. The control (:class:`ComputedTorqu
 With the model's inertia D̂ ≠ D the observer's own loop is r(k+1) ≈ (I − δ K_O D̂ D⁻¹) r(k) +
 …: it diverges where δ K_O D̂ D⁻¹ has an eigenvalue outside (0, 2), on light distal joints
 whose coupling makes D̂ D⁻¹ large. :func:`observer_radius` is that spectral radius; the gain
-rule lowers K_O until it is ≤ :data:`RADIUS_MAX` along the reference.
+rule lowers K_O until :func:`observer_admits` it along the reference.
 """
 
 from __future__ import annotations
@@ -34,6 +34,7 @@ __all__ = [
     "RADIUS_MAX",
     "ComputedTorqueDOBController",
     "MomentumObserver",
+    "observer_admits",
     "observer_radius",
 ]
 
@@ -43,7 +44,8 @@ __all__ = [
 LAW_VERSION = 1
 
 DOB_DIAGNOSTIC_KEYS = ("a_cmd", "error", "disturbance")
-#: The largest spectral radius of I − δ K_O D̂ D̄⁻¹ the gain rule admits.
+#: The spectral radius of I − δ K_O D̂ D̄⁻¹ the gain rule always admits (a slower observer is
+#: admitted while it keeps half its slowest designed rate, :func:`observer_admits`).
 RADIUS_MAX = 0.9
 
 
@@ -97,6 +99,12 @@ def observer_radius(known: Any, nominal: Any, delta: float, k_o: np.ndarray,
             nominal.inertia(q).T, known.inertia(q).T).T
         worst = max(worst, float(np.max(np.abs(np.linalg.eigvals(loop)))))
     return worst
+
+
+def observer_admits(radius: float, delta: float, k_o: np.ndarray) -> bool:
+    """Whether an observer loop of spectral ``radius`` contracts enough: radius ≤
+    max(RADIUS_MAX, 1 − ½ δ min K_O) (on the exact model the radius is 1 − δ min K_O)."""
+    return radius <= max(RADIUS_MAX, 1.0 - 0.5 * delta * float(np.min(k_o)))
 
 
 class ComputedTorqueDOBController(ComputedTorqueController):

@@ -55,7 +55,7 @@ LAWS: dict[str, list[str]] = {
                                   *_PREDICTOR],
     "nfdi.control.baselines.slotine_li": ["nfdi/control/baselines/slotine_li.py", *_BASELINE,
                                           *_ESTIMATE, *_PREDICTOR],
-    # the practitioners' baselines (docs/src/theory.md §9.11)
+    # the practitioners' baselines (docs/src/theory.md §9.12)
     "nfdi.control.baselines.integral": ["nfdi/control/baselines/integral.py", *_BASELINE,
                                         *_ESTIMATE, *_PREDICTOR],
     "nfdi.control.baselines.disturbance_observer": [

@@ -116,7 +116,7 @@ TUNED_CONTROLLERS: tuple[str, ...] = (
     "dnf", "dnn", "ct-exact", "ct-perturbed", "dct-exact", "dct-perturbed", "pd-g",
     "slotine-li", "pid-g", "ct-i", "ct-dob", "tdc", "smc",
 )
-#: The practitioners' baselines (docs/src/theory.md §9.11).
+#: The practitioners' baselines (docs/src/theory.md §9.12).
 NEW_BASELINES: tuple[str, ...] = ("pid-g", "ct-i", "ct-dob", "tdc", "smc")
 SEEDED = frozenset({"dnf", "ct-perturbed", "dct-perturbed", "slotine-li", "pid-g", "ct-i",
                     "ct-dob", "smc"})

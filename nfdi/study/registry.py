@@ -414,7 +414,7 @@ def _slotine_li(ctx: BuildContext, model: str = "perturbed", velocity_estimate: 
 
 
 # ---------------------------------------------------------------- practitioners' baselines
-# (docs/src/theory.md §9.11): each on the perturbed robot unless model= says otherwise
+# (docs/src/theory.md §9.12): each on the perturbed robot unless model= says otherwise
 
 
 def _on_known_robot(ctx: BuildContext, cls_name: str, model: str, velocity_estimate: Any,
@@ -467,7 +467,7 @@ def _ct_dob(ctx: BuildContext, model: str = "perturbed", velocity_estimate: Any 
 def stable_observer_bandwidth(ctx: BuildContext, robot: Any, omega_q: Any) -> tuple:
     """ω_Q × 0.8^j for the first j = 0..19 whose observer loop I − δ K_O D̂ D̄⁻¹ contracts at the
     reference's positions (D̂ the known robot's, D̄ the nominal arm's, which the gain rule reads:
-    docs/src/theory.md §9.11): spectral radius ≤ max(RADIUS_MAX, 1 − ½ δ min ω_Q) — at least
+    docs/src/theory.md §9.12): spectral radius ≤ max(RADIUS_MAX, 1 − ½ δ min ω_Q) — at least
     half the slowest designed rate; where none does, the j of the smallest radius."""
     import numpy as np
 

@@ -1,4 +1,4 @@
-"""The practitioners' baselines (docs/src/theory.md §9.11) against a hand-written oracle.
+"""The practitioners' baselines (docs/src/theory.md §9.12) against a hand-written oracle.
 
 The oracle is the constant-inertia arm of tests/conftest.py in a horizontal plane: D constant
 (written out by hand below), C ≡ 0, g ≡ 0, so a torque held over a period moves it exactly as

@@ -10,7 +10,7 @@
   computed torque with a clamped integral (anti-windup); :class:`ComputedTorqueDOBController`
   — computed torque with a momentum disturbance observer; :class:`TimeDelayController` —
   time-delay control; :class:`SlidingModeController` — boundary-layer sliding mode
-  (docs/src/theory.md §9.11).
+  (docs/src/theory.md §9.12).
 """
 
 from nfdi.control.baselines._rbf import RBFLayer

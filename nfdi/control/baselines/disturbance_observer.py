@@ -1,4 +1,4 @@
-"""Computed torque with a momentum disturbance observer (docs/src/theory.md §9.11).
+"""Computed torque with a momentum disturbance observer (docs/src/theory.md §9.12).
 
 The observer (:class:`MomentumObserver`) estimates the torque τ_dis the known model misses
 in D q̈ + C q̇ + g = τ + τ_dis from the generalized momentum p = D̂(q) q̇, without an

@@ -1,6 +1,6 @@
 """Integral action with anti-windup: PD + gravity + integral (PID+g) and computed torque + integral.
 
-With e = q − q_d and the integral z(k) of e (docs/src/theory.md §9.11):
+With e = q − q_d and the integral z(k) of e (docs/src/theory.md §9.12):
 
 **PID + gravity** (:class:`PIDGravityController`, the industrial default):
 

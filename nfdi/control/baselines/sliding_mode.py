@@ -1,4 +1,4 @@
-"""Sliding-mode control with a boundary layer, on the known model (docs/src/theory.md §9.11).
+"""Sliding-mode control with a boundary layer, on the known model (docs/src/theory.md §9.12).
 
 With e = q − q_d, the sliding variable s = ė + Λ e, q̇_r = q̇_d − Λ e, q̈_r = q̈_d − Λ ė:
 

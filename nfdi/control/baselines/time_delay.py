@@ -1,7 +1,7 @@
 """Time-delay control: the classical discrete one-step inverse with the last acceleration.
 
 The torque the plant needed at the last period, read off its response, stands in for the
-model (docs/src/theory.md §9.11): with M̄ a constant diagonal inertia gain, e = q − q_d,
+model (docs/src/theory.md §9.12): with M̄ a constant diagonal inertia gain, e = q − q_d,
 a_cmd = q̈_d − K_v ė − K_p e and the last acceleration q̈(k−1) ≈ (q̇(k) − q̇(k−1)) / δ,
 
     τ(k) = u(k−1) + M̄ (a_cmd(k) − (q̇(k) − q̇(k−1)) / δ)

@@ -2,15 +2,20 @@
 
     python benchmarks/cpp_parity.py [--quick] [--seeds 0 1 2 3 4]
 
-two_link: the paper's experiment 1, 20 s; ur5 and panda: the suite's nominal and
-initial-error runs, 10 s; seeds 0–4. Per run (nfdi.deploy.parity):
+two_link: the paper's experiment 1, 20 s; ur5 and panda: the suite's nominal,
+initial-error and encoder runs (2¹⁶ counts/rev, velocity by difference: the DNF runs its
+velocity estimate, theory.md §9.9, and the C library its port), 10 s; seeds 0–4
+(``--only ur5:encoder panda:encoder`` runs a part). Per run (nfdi.deploy.parity):
 
 (a) replay — the C library and the Python DNF stepped on the Python closed loop's recorded
     x(k), x_d(k), x_d(k+1) and applied torque: the worst per-step |Δu| / max|u|,
     |ΔŴ| / max|Ŵ|, |Δx̂| / (1 + |x̂|), the flag counts (sector hit, saturated, learning frozen,
     realigned) and the flags that differ (away from / near a switch);
 (b) closed loop — the C library in nfdi's loop: max|Δq| against the bound
-    max(1e-9 rad, 10 × the Python loop's drift from x(0) + 1e-13 on joint 1), both printed;
+    max(1e-9 rad, 10 × the Python loop's drift from x(0) + 1e-13 on joint 1), both printed
+    (with an encoder: the first step whose measurement differs between the two loops, the
+    bound on |Δq| up to it, and |Δq| over the run beside the Python loop's own drift with its
+    torque × (1 + 1e-14) at every step: nfdi.deploy.parity's module docstring);
 (c) the Python law's own round-off floor on the same replay: its fast step (DNFController)
     against its plain form (nfdi.control.dnf_reference.ReferenceDNF), the same worst
     |Δu| / max|u| and |Δx̂| / (1 + |x̂|) — what two correct implementations of the law differ
@@ -45,25 +50,34 @@ from nfdi.sim.closed_loop import blas_thread_limit
 
 RESULTS = Path(__file__).resolve().parent / "results" / "cpp_parity.json"
 MATRIX = (("two_link", "paper", 20.0), ("ur5", "nominal", 10.0), ("ur5", "initial-error", 10.0),
-          ("panda", "nominal", 10.0), ("panda", "initial-error", 10.0))
+          ("panda", "nominal", 10.0), ("panda", "initial-error", 10.0),
+          ("ur5", "encoder", 10.0), ("panda", "encoder", 10.0))
 
 
 def python_floor(python, run) -> tuple[float, float]:
     """(|Δu| / max|u|, |Δx̂| / (1 + |x̂|)) of the fast Python step against the plain law on
-    the replay (both told the recorded applied torque)."""
+    the replay (both told the recorded applied torque; with the velocity estimate both are
+    handed its [q_m; q̌̇], computed once)."""
+    observer = getattr(python, "observer", None)
+    python = getattr(python, "inner", python)
     n, rp = python.n, run.replay
     blocks = python.prior_blocks
     priors = python.model.rules.with_consequents(blocks[:, :, :n], blocks[:, :, n:3 * n],
                                                  blocks[:, :, 3 * n])
-    python.reset(rp.x[0], rp.xd[0])
+    if observer is not None:
+        observer.reset(rp.x[0])
+    python.reset(rp.x[0] if observer is None else observer.update(rp.x[0]), rp.xd[0])
     plain = ReferenceDNF(python.model, priors, python.gains, W_start=python.weights,
                          W0=python.prior_weight)
     plain.reset(rp.x[0])
     du = u_max = dx = 0.0
     with blas_thread_limit(1):
         for k in range(rp.steps):
-            u = python.step(k, rp.x[k], rp.xd[k], rp.xd1[k])
-            u_plain = plain.step(rp.x[k], rp.xd[k], rp.xd1[k])
+            x = rp.x[k] if observer is None else observer.update(rp.x[k])
+            u = python.step(k, x, rp.xd[k], rp.xd1[k])
+            u_plain = plain.step(x, rp.xd[k], rp.xd1[k])
+            if observer is not None:
+                observer.applied(rp.applied[k])
             du, u_max = max(du, float(np.abs(u - u_plain).max())), max(u_max,
                                                                       float(np.abs(u).max()))
             python.notify_applied(rp.applied[k], bool(run.saturated[k]))
@@ -91,9 +105,12 @@ def one(library: Path, arm: str, scenario: str, seed: int, duration: float) -> d
     floor_du, floor_dx = python_floor(python, run)
     return {"arm": arm, "scenario": scenario, "seed": seed, "duration": duration,
             "steps": rp.steps, "du": rp.du, "dW": rp.dW, "dx_hat": rp.dx_hat,
+            "dv_estimate": rp.dv_estimate,
             "counts": rp.counts, "mismatches": rp.mismatches, "near_switch": rp.near_switch,
             "replay_exact": rp.replay_exact, "replay_ok": rp.ok, "dq": cl.dq,
-            "drift": cl.drift, "bound": cl.bound, "closed_loop_ok": cl.ok,
+            "drift": cl.drift, "torque_drift": cl.torque_drift, "bound": cl.bound,
+            "first_difference": cl.first_difference, "dq_before": cl.dq_before,
+            "closed_loop_ok": cl.ok,
             "python_floor_du": floor_du, "python_floor_dx_hat": floor_dx}
 
 
@@ -102,6 +119,8 @@ def main() -> int:
     parser.add_argument("--quick", action="store_true", help="seed 0 only")
     parser.add_argument("--seeds", type=int, nargs="*", default=[0, 1, 2, 3, 4])
     parser.add_argument("--out", type=Path, default=RESULTS)
+    parser.add_argument("--only", nargs="*", default=None, metavar="ARM:SCENARIO",
+                        help="run these rows of the matrix only (e.g. ur5:encoder)")
     args = parser.parse_args()
     seeds = [0] if args.quick else args.seeds
     try:
@@ -111,10 +130,12 @@ def main() -> int:
         return 0
     rows, start = [], time.perf_counter()
     print(f"{'arm':<9}{'scenario':<15}{'seed':>4}{'|Δu|':>10}{'|ΔŴ|':>10}{'|Δx̂|':>10}"
-          f"{'hit':>5}{'sat':>5}{'real':>5}{'flags≠':>7}{'|Δq|':>10}{'drift':>10}"
+          f"{'|Δq̌̇|':>10}{'hit':>5}{'sat':>5}{'real':>5}{'flags≠':>7}{'|Δq|':>10}{'drift':>10}"
           f"{'py |Δu|':>10}{'py |Δx̂|':>10}  ok")
     warnings.simplefilter("ignore")  # the out-of-box notices of the raw starts
-    for arm, scenario, duration in MATRIX:
+    matrix = [row for row in MATRIX
+              if args.only is None or f"{row[0]}:{row[1]}" in args.only]
+    for arm, scenario, duration in matrix:
         for seed in seeds:
             r = one(build.library, arm, scenario, seed, duration)
             rows.append(r)
@@ -123,10 +144,16 @@ def main() -> int:
             near = sum(len(v) for v in r["near_switch"].values())
             ok = "yes" if r["replay_ok"] and r["closed_loop_ok"] else "NO"
             print(f"{arm:<9}{scenario:<15}{seed:>4}{r['du']:>10.1e}{r['dW']:>10.1e}"
-                  f"{r['dx_hat']:>10.1e}{c['sector_hit']:>5}{c['saturated']:>5}"
-                  f"{c['realigned']:>5}{f'{bad}/{near}':>7}{r['dq']:>10.1e}{r['drift']:>10.1e}"
+                  f"{r['dx_hat']:>10.1e}{r['dv_estimate']:>10.1e}{c['sector_hit']:>5}{c['saturated']:>5}"
+                  f"{c['realigned']:>5}{f'{bad}/{near}':>7}{r['dq']:>10.1e}"
+                  f"{r['drift']:>10.1e}"
                   f"{r['python_floor_du']:>10.1e}{r['python_floor_dx_hat']:>10.1e}  {ok}",
                   flush=True)
+            if r["dq_before"] is not None:
+                print(f"{'':<28}encoder: first differing measurement at step "
+                      f"{r['first_difference']}, |Δq| up to it {r['dq_before']:.1e}; the "
+                      f"Python loop's drift with its torque x (1 + 1e-14): "
+                      f"{r['torque_drift']:.1e}", flush=True)
     doc = {"tolerances": TOLERANCES, "rows": rows, "library_flags": build.flags,
            "seconds": time.perf_counter() - start}
     args.out.parent.mkdir(parents=True, exist_ok=True)

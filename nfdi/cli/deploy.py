@@ -8,9 +8,10 @@
 The project (its README says how to build it against the venv's Pinocchio or another one):
 the C++ library of nfdi.deploy, the controller's data directory, and an example closed loop
 against MuJoCo's C API (the arm's MuJoCo model, the task reference, x(0), the soft start).
-The controller is the arm's preset DNF (``nfdi simulate ARM --controller dnf``); a choice the
-library does not implement (the velocity estimate, the latency predictor, another controller)
-is refused by name, and so is a non-empty --out without --force.
+The controller is the arm's preset DNF (``nfdi simulate ARM --controller dnf``), or with
+``--controller dnf+obs`` the DNF behind its velocity estimate (for encoders whose velocity is a
+difference of counts); a choice the library does not implement (the latency predictor, another
+controller) is refused by name, and so is a non-empty --out without --force.
 """
 
 from __future__ import annotations
@@ -31,8 +32,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--out", required=True, help="the project folder (absent or empty)")
     p.add_argument("--force", action="store_true",
                    help="write into a non-empty --out (the project's files are replaced)")
-    p.add_argument("--controller", default="dnf", help="the controller (only dnf is "
-                   "implemented in C++)")
+    p.add_argument("--controller", default="dnf", help="the controller: dnf, or dnf+obs (the "
+                   "DNF behind its velocity estimate); the only ones implemented in C++")
     p.add_argument("--seed", type=int, default=0, help="seed of the priors (default 0)")
     p.add_argument("--delta", type=float, default=None,
                    help="control period δ in s (default the arm's)")

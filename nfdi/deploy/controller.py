@@ -171,6 +171,13 @@ class CppDNFController(Controller):
         self._lib.nfdi_dnf_terms(self._handle, *(_ptr(out[k]) for k in out), self.n)
         return out
 
+    def velocity_estimate(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """(q̌̇, ď) of the library's velocity estimate after the last step (each (n,)), or None
+        when its DNF runs none (docs/src/theory.md §9.9)."""
+        v, d = np.empty(self.n), np.empty(self.n)
+        code = self._lib.nfdi_dnf_velocity_estimate(self._handle, _ptr(v), _ptr(d), self.n)
+        return None if code != 0 else (v, d)
+
     def diagnostics(self) -> dict[str, Any]:
         """p, h, sector_hit, learning_frozen, realigned, premise_clipped, outside_box of the
         last step."""

@@ -36,8 +36,11 @@ __all__ = ["DATA_FILE", "EXTENSIONS", "FORMAT", "FORMAT_VERSION", "URDF_FILE", "
 
 FORMAT = "nfdi.deploy.dnf"
 #: The format's version; the C library reads this version only (NFDI_DNF_FORMAT_VERSION).
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
 DATA_FILE, URDF_FILE = "dnf.json", "robot.urdf"
+#: The URDF text of the velocity estimate's robot (the one the DNF's physical priors were
+#: fitted to: the arm's URDF; its perturbed inertias are in ``dnf.json``).
+OBSERVER_URDF_FILE = "observer.urdf"
 
 
 def _array(values: Any) -> dict[str, Any]:
@@ -53,25 +56,42 @@ def _limits(values: Any) -> list[float | None]:
     return [float(v) if np.isfinite(v) else None for v in np.asarray(values, dtype=float)]
 
 
-#: The DNF's extensions beyond the paper's law that the data file reserves a field for (null
-#: in format version 1: the C library refuses any other value, by the field's name).
+#: The DNF's extensions beyond the paper's law that the data file has a field for: the
+#: velocity estimate (theory.md §9.9: an extended-state observer on a robot model, no loop
+#: latency) is implemented; ``predictor`` is reserved (null: the C library refuses any other
+#: value, by the field's name).
 EXTENSIONS = ("velocity_estimate", "predictor")
 
 
-def _wrapped_dnf(controller: Any) -> bool:
-    """Whether ``controller`` is another controller around a DNFController (a velocity
-    estimate or a predictor in front of it)."""
-    return any(isinstance(getattr(controller, attr, None), DNFController)
-               for attr in ("inner", "controller", "wrapped"))
+def _unwrap(controller: Any) -> tuple[Any, Any]:
+    """(the DNFController, its VelocityEstimating or None); refuses the other wrappers."""
+    from nfdi.control.own_model import RobotModel
+    from nfdi.control.velocity_estimate import VelocityEstimating
+
+    if type(controller) is VelocityEstimating and isinstance(controller.inner, DNFController):
+        if controller.latency != 0.0:
+            raise ConfigError(
+                f"the DNF's velocity estimate is aligned to a loop latency of "
+                f"{controller.latency} s: the C++ library implements the estimate without "
+                f"latency and not the latency predictor; deploy the DNF without a latency")
+        if not isinstance(controller.observer.model, RobotModel):
+            raise ConfigError(
+                f"the DNF's velocity estimate runs on {controller.observer.model.label!r} "
+                f"({type(controller.observer.model).__name__}): the C++ library runs it on a "
+                f"robot model only (velocity_estimate={{'model': 'robot'}}, the default with "
+                f"physical priors)")
+        return controller.inner, controller
+    if any(isinstance(getattr(controller, attr, None), DNFController)
+           for attr in ("inner", "controller", "wrapped")):
+        raise ConfigError(
+            f"the controller is a {type(controller).__name__} around the DNF (a latency "
+            f"predictor?): the C++ library implements the DNF law and its velocity estimate "
+            f"(format version {FORMAT_VERSION} reserves the field 'predictor' as null); "
+            f"deploy the DNF without it")
+    return controller, None
 
 
 def _check_controller(controller: Any) -> None:
-    if _wrapped_dnf(controller):
-        raise ConfigError(
-            f"the controller is a {type(controller).__name__} around the DNF (a velocity "
-            f"estimate or a latency predictor): the C++ library implements the DNF law alone "
-            f"(format version {FORMAT_VERSION} reserves the fields {', '.join(EXTENSIONS)} as "
-            f"null); deploy the DNF without it")
     if type(controller) is not DNFController:
         raise ConfigError(
             f"the C++ library implements nfdi's DNFController; got {type(controller).__name__} "
@@ -84,6 +104,37 @@ def _check_controller(controller: Any) -> None:
             f"the controller's robot '{robot.name}' carries modifications {mods} that its URDF "
             "text does not (the C++ library builds the arm from the URDF): write the modified "
             "robot as a URDF and load that")
+
+
+def _robot_urdf(robot: Any, urdf_file: str) -> dict[str, Any]:
+    """The URDF file's name and SHA-256 and the locked joints of ``robot``."""
+    return {"urdf": urdf_file,
+            "urdf_sha256": hashlib.sha256(robot.urdf_xml.encode("utf-8")).hexdigest(),
+            "locked_joints": [{"name": name, "position": list(pos)}
+                              for name, pos in robot.locked_joint_positions.items()]}
+
+
+def _estimate_document(estimating: Any, robot: Any) -> dict[str, Any]:
+    """``velocity_estimate`` of ``dnf.json``: the observer's bandwidth and gains and its robot
+    (URDF text, locked joints, every body's inertia: mass, centre of mass, 3 × 3 inertia about
+    it, as the Robot holds them in memory, and its fingerprint)."""
+    observer = estimating.observer
+    model_robot = observer.model.robot
+    if model_robot.urdf_xml != robot.urdf_xml or list(model_robot.joint_names) != list(
+            robot.joint_names):
+        raise ConfigError(
+            f"the velocity estimate's robot '{model_robot.name}' is not built from the DNF's "
+            f"URDF (the C++ library carries one URDF text per data directory)")
+    inertias = [[float(body.mass), *np.asarray(body.lever, dtype=float).tolist(),
+                 *np.asarray(body.inertia, dtype=float).ravel().tolist()]
+                for body in list(model_robot.model.inertias)[1:]]
+    l1, l2, l3 = observer.gains
+    return {"kind": "extended-state observer", "bandwidth": observer.bandwidth,
+            "gains": [l1, l2, l3], "torque_latency": estimating.latency,
+            "model": {"kind": type(observer.model).__name__, "label": observer.model.label,
+                      "name": model_robot.name, "fingerprint": model_robot.fingerprint,
+                      **_robot_urdf(model_robot, OBSERVER_URDF_FILE),
+                      "inertias": _array(inertias)}}
 
 
 def _initial_weights(controller: DNFController) -> np.ndarray:
@@ -103,7 +154,9 @@ def data_document(controller: DNFController, *, effort_limit: Any = None) -> tup
     """The ``dnf.json`` document of ``controller`` and the URDF text it goes with.
 
     Args:
-        controller: nfdi's DNF controller (``DNFController``, not a subclass).
+        controller: nfdi's DNF controller (``DNFController``, not a subclass), or the DNF
+            behind its velocity estimate (``VelocityEstimating``, on a robot model, no
+            latency: the DNF's default on an encoder that differences velocity).
         effort_limit: the effort limits (n,) the law is told; default the robot's URDF limits
             (inf: unlimited).
 
@@ -111,6 +164,7 @@ def data_document(controller: DNFController, *, effort_limit: Any = None) -> tup
         ConfigError: not a DNFController, or a robot whose modifications its URDF text lacks.
         SerializationError: premises that cannot be saved (user callables).
     """
+    controller, estimating = _unwrap(controller)
     _check_controller(controller)
     model = controller.model
     robot = model.robot
@@ -139,10 +193,7 @@ def data_document(controller: DNFController, *, effort_limit: Any = None) -> tup
         "written_by": {"nfdi": nfdi.__version__, "pinocchio": pinocchio.__version__},
         "robot": {
             "name": robot.name, "n": n, "joint_names": list(robot.joint_names),
-            "fingerprint": robot.fingerprint, "urdf": URDF_FILE,
-            "urdf_sha256": hashlib.sha256(urdf.encode("utf-8")).hexdigest(),
-            "locked_joints": [{"name": name, "position": list(pos)}
-                              for name, pos in robot.locked_joint_positions.items()],
+            "fingerprint": robot.fingerprint, **_robot_urdf(robot, URDF_FILE),
             "effort_limit": _limits(limits),
         },
         "delta": controller.delta,
@@ -163,7 +214,8 @@ def data_document(controller: DNFController, *, effort_limit: Any = None) -> tup
                    "b": _array(blocks[:, :, 3 * n])},
         "weights": {"W0": None if W0 is None else _array(W0),
                     "W_start": _array(_initial_weights(controller))},
-        "velocity_estimate": None,
+        "velocity_estimate": None if estimating is None else _estimate_document(estimating,
+                                                                                 robot),
         "predictor": None,
     }
     return doc, urdf
@@ -213,6 +265,8 @@ def write_data_directory(controller: DNFController, directory: str | Path, *,
         raise ConfigError(f"'{out}' is a file, not a directory for the C++ library's data")
     out.mkdir(parents=True, exist_ok=True)
     _atomic_write(out / URDF_FILE, urdf.encode("utf-8"))
+    if doc["velocity_estimate"] is not None:
+        _atomic_write(out / OBSERVER_URDF_FILE, urdf.encode("utf-8"))
     text = json.dumps(doc, allow_nan=False, ensure_ascii=False, indent=None)
     _atomic_write(out / DATA_FILE, (text + "\n").encode("utf-8"))
     return out

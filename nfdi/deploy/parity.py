@@ -8,7 +8,16 @@ only where the Python value lies within 1e-12 of its switch: those steps are lis
 (b) :func:`closed_loop_parity`: the C library (through :class:`CppDNFController`) in nfdi's own
 loop against the Python loop, measured against the Python loop's own sensitivity: the same run
 from x(0) + 1e-13 on joint 1 (some arms' loops amplify a 1e-13 nudge to 1e-5 within seconds:
-that is the loop, not the port).
+that is the loop, not the port). With an encoder (``Scenario.encoder``) the
+loop's measurement is quantized: a 1e-13 nudge of the plant's start rarely moves a count, but
+when round-off in the torque does (sooner or later, on one joint), the two loops see
+measurements one count apart (2π/2¹⁶ ≈ 1e-4 rad) and each responds to its own from there on.
+Between count changes the loop does not see the plant's difference, and the torque's
+round-off integrates in open loop. There the yardstick adds the Python loop's own response to
+round-off, its torque × (1 + 1e-14) at every step (``torque_drift``), and the check is
+max|Δq| over the steps up to the first measurement that differs (``dq_before``,
+``first_difference``) ≤ max(1e-9, 10 drift, 10 torque_drift); max|Δq| over the whole run is
+reported beside it.
 """
 
 from __future__ import annotations
@@ -39,6 +48,28 @@ __all__ = [
 #: |Δx̂| ≤ 1e-12 (1 + |x̂|); a flag's switch counts as near within 1e-12 (relative).
 TOLERANCES = {"u": 1e-10, "W": 1e-10, "x_hat": 1e-12, "switch": 1e-12}
 _NUDGE = 1e-13
+#: The relative round-off put on the Python loop's torque at every step (encoder runs).
+_TORQUE_ROUNDOFF = 1e-14
+
+
+class _RoundOffTorque:
+    """A controller whose torque is ``inner``'s times (1 + ε): round-off at every step."""
+
+    def __init__(self, inner: Any, eps: float) -> None:
+        self.inner, self.eps = inner, eps
+        self.n, self.delta, self.name = inner.n, inner.delta, inner.name
+
+    def __getattr__(self, name: str) -> Any:
+        if name in ("inner", "eps") or name.startswith("__"):
+            raise AttributeError(name)
+        return getattr(self.inner, name)
+
+    def reset(self, x0: np.ndarray, xd0: np.ndarray) -> None:
+        self.inner.reset(x0, xd0)
+
+    def step(self, k: int, x: np.ndarray, xd_k: np.ndarray, xd_k1: np.ndarray,
+             qdd_k: np.ndarray | None = None) -> np.ndarray:
+        return self.inner.step(k, x, xd_k, xd_k1, qdd_k) * (1.0 + self.eps)
 
 
 @dataclass(frozen=True)
@@ -108,6 +139,8 @@ class ReplayParity:
         near_switch: steps at which a flag differs with the Python value within 1e-12 of its
             switch (allowed, listed).
         replay_exact: the replayed Python controller gave the recorded torques bit for bit.
+        dv_estimate: with the velocity estimate (theory.md §9.9), max_k max_i |Δq̌̇_i(k)| /
+            (1 + |q̌̇_i(k)|) (bound: the x̂ tolerance); 0 without.
     """
 
     steps: int
@@ -118,12 +151,14 @@ class ReplayParity:
     mismatches: dict[str, list[int]] = field(default_factory=dict)
     near_switch: dict[str, list[int]] = field(default_factory=dict)
     replay_exact: bool = True
+    dv_estimate: float = 0.0
 
     @property
     def ok(self) -> bool:
         """Every bound of :data:`TOLERANCES` met and no flag mismatch."""
         return (self.du <= TOLERANCES["u"] and self.dW <= TOLERANCES["W"]
                 and self.dx_hat <= TOLERANCES["x_hat"] and self.replay_exact
+                and self.dv_estimate <= TOLERANCES["x_hat"]
                 and not any(self.mismatches.values()))
 
     def summary(self) -> str:
@@ -132,8 +167,8 @@ class ReplayParity:
         near = sum(len(v) for v in self.near_switch.values())
         bad = sum(len(v) for v in self.mismatches.values())
         return (f"{self.steps} steps: |Δu| {self.du:.2e}, |ΔŴ| {self.dW:.2e}, "
-                f"|Δx̂| {self.dx_hat:.2e} (relative); flags set: {counts}; differing flags: "
-                f"{bad} ({near} near a switch)")
+                f"|Δx̂| {self.dx_hat:.2e}, |Δq̌̇| {self.dv_estimate:.2e} (relative); flags set: "
+                f"{counts}; differing flags: {bad} ({near} near a switch)")
 
 
 def _sector_margin(diag: dict[str, Any]) -> float:
@@ -175,7 +210,8 @@ def _replay(python: Any, cpp: Any, run: RecordedRun) -> ReplayParity:
     counts = dict.fromkeys(names, 0)
     mismatches: dict[str, list[int]] = {k: [] for k in names}
     near: dict[str, list[int]] = {k: [] for k in names}
-    du = u_max = dW = W_max = dx = 0.0
+    du = u_max = dW = W_max = dx = dv = 0.0
+    observer = getattr(python, "observer", None)  # the velocity estimate in front of the DNF
     exact = True
     clip_near_prev = False
     for k in range(rp.steps):
@@ -189,6 +225,11 @@ def _replay(python: Any, cpp: Any, run: RecordedRun) -> ReplayParity:
             W_max, float(np.max(np.abs(W_py))))
         diag = python.diagnostics()
         status = cpp.status()
+        if observer is not None:
+            v_py = observer.v
+            v_cpp = cpp.velocity_estimate()
+            dv = max(dv, np.inf if v_cpp is None else float(
+                np.max(np.abs(v_cpp[0] - v_py) / (1.0 + np.abs(v_py)))))
         clip_near = _clip_margin(u_py, effort) <= tol
         x_assigned = python.dnf_state
         python.notify_applied(rp.applied[k], bool(run.saturated[k]))
@@ -211,7 +252,7 @@ def _replay(python: Any, cpp: Any, run: RecordedRun) -> ReplayParity:
                 (near if is_near else mismatches)[name].append(k)
         clip_near_prev = clip_near
     return ReplayParity(rp.steps, du / max(u_max, 1e-300), dW / max(W_max, 1e-300), dx,
-                        counts, mismatches, near, exact)
+                        counts, mismatches, near, exact, dv)
 
 
 @dataclass(frozen=True)
@@ -221,17 +262,26 @@ class ClosedLoopParity:
     Attributes:
         dq: max |q_cpp − q_py| over the run (rad or m).
         drift: max |q_py' − q_py|, the Python loop run again from x(0) + 1e-13 on joint 1.
-        bound: max(1e-9, 10 drift), the bound dq must meet.
+        bound: max(1e-9, 10 drift, 10 torque_drift), the bound dq must meet.
+        torque_drift: with an encoder, max |q_py'' − q_py| of the Python loop with its
+            torque × (1 + 1e-14) at every step (module docstring); 0 without.
+        first_difference: with an encoder, the first step k whose measurement differs between
+            the Python and the C++ loop (None: none did; without an encoder, None).
+        dq_before: with an encoder, max |q_cpp − q_py| over the steps up to that one (the
+            whole run when none differs); without, dq.
     """
 
     dq: float
     drift: float
     bound: float
+    torque_drift: float = 0.0
+    first_difference: int | None = None
+    dq_before: float | None = None
 
     @property
     def ok(self) -> bool:
-        """dq ≤ bound."""
-        return self.dq <= self.bound
+        """dq ≤ bound (with an encoder: dq_before ≤ bound)."""
+        return (self.dq if self.dq_before is None else self.dq_before) <= self.bound
 
 
 def closed_loop_parity(python: Any, cpp: Any, plant: Any, scenario: Any) -> ClosedLoopParity:
@@ -239,6 +289,9 @@ def closed_loop_parity(python: Any, cpp: Any, plant: Any, scenario: Any) -> Clos
     x(0) + 1e-13 on joint 1 (module docstring, part (b))."""
     from nfdi.sim.closed_loop import simulate
 
+    encoder = getattr(scenario, "encoder", None) is not None
+    if encoder:
+        python, cpp = RecordingController(python), RecordingController(cpp)
     base = simulate(plant, python, scenario, progress=False)
     x0 = np.concatenate([base.q[0], base.qd[0]])
     x0[0] += _NUDGE
@@ -249,4 +302,23 @@ def closed_loop_parity(python: Any, cpp: Any, plant: Any, scenario: Any) -> Clos
     dq = float(np.max(np.abs(ported.q[:steps] - base.q[:steps])))
     if len(ported.q) != len(base.q):
         dq = np.inf  # one diverged and the other did not
-    return ClosedLoopParity(dq, drift, max(1e-9, 10.0 * drift))
+    if not encoder:
+        return ClosedLoopParity(dq, drift, max(1e-9, 10.0 * drift))
+    first, dq_before = _first_difference(python, cpp, base, ported)
+    rounded = simulate(plant, _RoundOffTorque(python.inner, _TORQUE_ROUNDOFF), scenario,
+                       progress=False)
+    steps = min(len(base.q), len(rounded.q))
+    torque_drift = float(np.max(np.abs(rounded.q[:steps] - base.q[:steps])))
+    return ClosedLoopParity(dq, drift, max(1e-9, 10.0 * drift, 10.0 * torque_drift),
+                            torque_drift, first, dq_before)
+
+
+def _first_difference(python: Any, cpp: Any, base: Any, ported: Any) -> tuple[int | None,
+                                                                              float]:
+    """(the first step whose recorded measurement differs between the two loops, or None;
+    max |Δq| over the plant states up to and including that step)."""
+    steps = min(len(python.inputs), len(cpp.inputs))
+    first = next((k for k in range(steps)
+                  if not np.array_equal(python.inputs[k][0], cpp.inputs[k][0])), None)
+    last = min(len(base.q), len(ported.q)) if first is None else first + 1
+    return first, float(np.max(np.abs(ported.q[:last] - base.q[:last])))

@@ -32,12 +32,13 @@ from nfdi.errors import ConfigError, ModelMismatchError
 
 __all__ = ["DEPLOYABLE", "RECORD", "mujoco_model_text", "write_project"]
 
-#: The controller names nfdi deploy implements (the C library's law).
-DEPLOYABLE = ("dnf",)
+#: The controller names nfdi deploy implements (the C library's law; ``dnf+obs``: the DNF
+#: behind its velocity estimate, docs/src/theory.md §9.9, for an encoder that differences
+#: velocity).
+DEPLOYABLE = ("dnf", "dnf+obs")
 RECORD = "nfdi-deploy.json"
 #: What the C library does not implement, by the suffix of a registered controller name.
-_REFUSED_SUFFIXES = {"+obs": "the velocity estimate in front of the DNF",
-                     "+pred": "the latency predictor in front of the DNF"}
+_REFUSED_SUFFIXES = {"+pred": "the latency predictor in front of the DNF"}
 #: MuJoCo model fields compared with nfdi's MuJoCo plant (bit for bit).
 _MODEL_FIELDS = ("body_mass", "body_inertia", "body_ipos", "body_iquat", "body_pos",
                  "body_quat", "jnt_axis", "jnt_limited", "dof_damping", "dof_armature",
@@ -52,7 +53,7 @@ def check_controller_name(name: str) -> None:
     for suffix, what in _REFUSED_SUFFIXES.items():
         if name.endswith(suffix):
             raise ConfigError(f"controller {name!r}: {what} is not implemented in the C++ "
-                              "library (it refuses it by name); deploy 'dnf'")
+                              "library (it refuses it by name); deploy 'dnf' or 'dnf+obs'")
     raise ConfigError(f"controller {name!r}: the C++ library implements the DNF law only; "
                       f"deploy one of {', '.join(DEPLOYABLE)}")
 

@@ -79,8 +79,9 @@ def test_effort_limit_recorded_with_unlimited_joints_as_null(paper_dnf):
 
 
 def test_refuses_a_subclass_and_a_controller_around_the_dnf(paper_dnf):
-    """Only nfdi's DNFController itself: a subclass may change the law, a wrapper (a velocity
-    estimate, a predictor) adds what the C++ library does not implement."""
+    """Only nfdi's DNFController itself (or behind its velocity estimate, below): a subclass
+    may change the law, another wrapper (a predictor) adds what the C++ library does not
+    implement."""
 
     class Tweaked(DNFController):
         pass
@@ -94,8 +95,48 @@ def test_refuses_a_subclass_and_a_controller_around_the_dnf(paper_dnf):
         def __init__(self, inner):
             self.inner = inner
 
-    with pytest.raises(ConfigError, match="velocity_estimate, predictor as null"):
+    with pytest.raises(ConfigError, match="reserves the field 'predictor' as null"):
         data_document(Estimating(paper_dnf))
+
+
+def _estimating_dnf(paper_dnf, model, latency=0.0):
+    from nfdi.control.velocity_estimate import VelocityEstimating, VelocityObserver
+
+    return VelocityEstimating(paper_dnf, VelocityObserver(model, 100.0, paper_dnf.delta),
+                              latency=latency)
+
+
+def test_writes_the_velocity_estimate_and_its_robot(paper_dnf):
+    """The DNF behind its velocity estimate (theory.md §9.9) on a perturbed robot: the
+    observer's bandwidth and gains, and its robot as the URDF text + every body's inertia as
+    the Robot holds it in memory, with that robot's fingerprint (not the nominal one's)."""
+    from nfdi.control.own_model import RobotModel
+    from nfdi.control.velocity_estimate import observer_gains
+
+    robot = paper_dnf.model.robot
+    perturbed = robot.perturbed(0.5, 3)
+    doc, _ = data_document(_estimating_dnf(paper_dnf, RobotModel(perturbed)))
+    ve = doc["velocity_estimate"]
+    assert ve["bandwidth"] == 100.0 and ve["torque_latency"] == 0.0
+    assert ve["gains"] == list(observer_gains(100.0, paper_dnf.delta))
+    model = ve["model"]
+    assert model["fingerprint"] == perturbed.fingerprint != robot.fingerprint
+    assert model["inertias"]["shape"] == [robot.n, 13]
+    body = perturbed.model.inertias[2]
+    row = np.reshape(model["inertias"]["data"], (robot.n, 13))[1]
+    assert row[0] == body.mass and list(row[1:4]) == list(body.lever)
+    assert doc["predictor"] is None
+
+
+def test_refuses_an_estimate_it_does_not_implement(paper_dnf):
+    """The estimate aligned to a loop latency, or on the rule model, is refused by name."""
+    from nfdi.control.own_model import RobotModel, RuleModel
+
+    robot = paper_dnf.model.robot
+    with pytest.raises(ConfigError, match="aligned to a loop latency of 0.02 s"):
+        data_document(_estimating_dnf(paper_dnf, RobotModel(robot), latency=0.02))
+    with pytest.raises(ConfigError, match="runs it on a robot model only"):
+        data_document(_estimating_dnf(paper_dnf, RuleModel(paper_dnf)))
 
 
 def test_refuses_a_file_in_place_of_the_directory(paper_dnf, tmp_path):

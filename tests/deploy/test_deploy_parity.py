@@ -59,16 +59,28 @@ def test_replay_parity_on_the_suite_arms(cpp_build, tmp_path, arm, scenario):
         assert parity.counts["realigned"] > 0
 
 
+@pytest.mark.parametrize("arm", ["ur5", "panda"])
+def test_replay_parity_with_the_velocity_estimate(cpp_build, tmp_path, arm):
+    """The suite's encoder run (2¹⁶ counts/rev, velocity by difference), 10 s, seed 0: the DNF
+    runs its velocity estimate on the robot of its physical priors, the C library its port
+    (fed the measurement): the same bounds, and q̌̇ within the x̂ bound."""
+    parity = _replay(cpp_build, lambda: parity_run(arm, "encoder", 0, 10.0), tmp_path)
+    assert 0.0 < parity.dv_estimate <= 1e-12  # compared (0: not compared), within the bound
+
+
 @pytest.mark.parametrize(("arm", "scenario"), [("two_link", "paper"), ("ur5", "initial-error"),
-                                               ("panda", "initial-error")])
+                                               ("panda", "initial-error"), ("ur5", "encoder")])
 def test_closed_loop_parity(cpp_build, tmp_path, arm, scenario):
     """The C++ step in nfdi's loop: max|Δq| ≤ max(1e-9 rad, 10 × the Python loop's own drift
-    from x(0) + 1e-13 on joint 1)."""
+    from x(0) + 1e-13 on joint 1); with the encoder, up to the first step whose quantized
+    measurement differs between the loops (nfdi.deploy.parity)."""
     def make():
         return parity_run(arm, scenario, 0, 20.0 if arm == "two_link" else 10.0)
 
     arm_setup, sc, python, plant = make()
     cpp = _twin(cpp_build, arm_setup, sc, python, tmp_path)
     parity = closed_loop_parity(python, cpp, plant, sc)
-    print(f"{arm} {scenario}: |Δq| {parity.dq:.2e}, drift {parity.drift:.2e}")
+    print(f"{arm} {scenario}: |Δq| {parity.dq:.2e}, drift {parity.drift:.2e}, first "
+          f"differing measurement {parity.first_difference}, |Δq| up to it "
+          f"{parity.dq_before}, round-off drift {parity.torque_drift:.2e}")
     assert parity.ok, parity

@@ -29,8 +29,6 @@ def ur5_arm():
 @pytest.mark.parametrize(("argv", "message"), [
     (["--controller", "dnf+pred"], "controller 'dnf+pred': the latency predictor in front of "
                                    "the DNF is not implemented in the C++ library"),
-    (["--controller", "dnf+obs"], "controller 'dnf+obs': the velocity estimate in front of the "
-                                  "DNF is not implemented"),
     (["--controller", "pd-g"], "controller 'pd-g': the C++ library implements the DNF law only"),
 ])
 def test_deploy_refuses_what_the_library_does_not_implement(tmp_path, capsys, argv, message):

@@ -1,7 +1,9 @@
 """Real-time properties of the C++ step (nfdi/deploy/cpp/tools/rt_check.cpp, run on a recorded
 closed-loop run): no allocation in reset, step and notify_applied (a counting allocator, and
 Eigen's EIGEN_RUNTIME_NO_MALLOC guard in a second build), bad input refused with the state
-unchanged, two instances in two threads equal to one alone, the caller's MXCSR restored."""
+unchanged, two instances in two threads equal to one alone, the caller's MXCSR restored; on
+ur5 with an encoder the DNF runs its velocity estimate (theory.md §9.9), inside the counted
+region too."""
 
 from __future__ import annotations
 
@@ -17,15 +19,21 @@ from nfdi.deploy.replay import write_replay
 pytestmark = pytest.mark.filterwarnings("ignore::nfdi.errors.StateBoxWarning")
 
 
-@pytest.fixture(scope="module", params=["ur5-initial-error", "two_link-paper"])
+@pytest.fixture(scope="module", params=["ur5-initial-error", "two_link-paper",
+                                                   "ur5-encoder"])
 def recorded(request, tmp_path_factory):
-    """A data directory and a 1-s replay of its closed loop (ur5's raw start clips)."""
+    """A data directory and a 1-s replay of its closed loop (ur5's raw start clips; with the
+    encoder the data file carries the velocity estimate)."""
     arm, scenario, controller, plant = parity_run(*request.param.split("-", 1), 0, 1.0)
     run = record_run(controller, plant, scenario)
     out = tmp_path_factory.mktemp(request.param)
     fresh = arm.controller("dnf", seed=0, scenario=scenario)
     write_data_directory(fresh, out, effort_limit=loop_effort_limit(arm.robot, scenario))
     write_replay(run.replay, out / "replay.bin")
+    if request.param == "ur5-encoder":
+        import json
+
+        assert json.loads((out / "dnf.json").read_text())["velocity_estimate"] is not None
     return request.param, out, int(run.saturated.sum())
 
 
@@ -44,7 +52,7 @@ def test_realtime_checks(cpp_build, recorded, program):
     assert probes and int(probes.group(1)) > 0  # the counter counts the library's allocations
     assert len(re.findall(r"^bad input .*, state unchanged: \S", proc.stdout, re.M)) == 9
     realigned = int(re.search(r"realigned after (\d+) of them", proc.stdout).group(1))
-    if name.startswith("ur5"):
+    if name == "ur5-initial-error":
         assert clipped > 0 and realigned > 0  # the realignment ran inside the counted region
     if program.endswith("guarded"):
         assert re.search(r"^eigen asserts: 0 ", proc.stdout, re.M)

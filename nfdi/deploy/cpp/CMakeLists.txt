@@ -38,11 +38,12 @@ nfdi_check_eigen_config()
 # precompiled algorithms, called through their Eigen::Ref signatures).
 set(NFDI_CORE_SOURCES src/arm_terms.cpp src/c_api.cpp src/data_file.cpp src/dnf_law.cpp
                       src/firing.cpp src/json.cpp src/kernels.cpp src/message.cpp src/premises.cpp
-                      src/realign.cpp src/sha256.cpp src/soft_start.cpp)
+                      src/realign.cpp src/sha256.cpp src/soft_start.cpp
+                      src/velocity_estimate.cpp)
 
 # The one translation unit that instantiates Pinocchio's URDF parser and model reduction
 # (the slow part of the build; construction only).
-add_library(nfdi_dnf_pinocchio OBJECT src/arm_model.cpp)
+add_library(nfdi_dnf_pinocchio OBJECT src/arm_model.cpp src/arm_observer.cpp)
 add_library(nfdi_dnf_core OBJECT ${NFDI_CORE_SOURCES})
 foreach(target nfdi_dnf_pinocchio nfdi_dnf_core)
   target_include_directories(${target} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include

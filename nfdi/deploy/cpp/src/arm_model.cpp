@@ -101,6 +101,7 @@ ArmModel::ArmModel(const std::string& urdf_xml, const std::vector<LockedJoint>& 
   n_ = impl_->model.nv;
   impl_->q = Eigen::VectorXd::Zero(n_);
   impl_->v = Eigen::VectorXd::Zero(n_);
+  impl_->tau = Eigen::VectorXd::Zero(n_);
   for (int j = 1; j < impl_->model.njoints; ++j) joint_names_.push_back(impl_->model.names[j]);
 }
 

@@ -42,6 +42,16 @@ class ArmModel {
   // computeCoriolisMatrix and computeGeneralizedGravity called directly, nothing copied.
   void raw_terms(const double* q, const double* v) noexcept;
 
+  // Replace the inertias of the reduced model's bodies (arm_observer.cpp): per joint j = 1..n,
+  // 13 numbers: the mass, the centre of mass (3) and the rotational inertia about it (3 × 3,
+  // row-major), as Pinocchio's Inertia(mass, lever, inertia) takes them (a robot nfdi perturbed
+  // in memory: nfdi.robot.Robot.perturbed). Throws ModelError on a wrong count.
+  void set_inertias(const std::vector<double>& values);
+
+  // q̈ = aba(q, q̇, u) (n each): Pinocchio's articulated-body algorithm, as nfdi's
+  // Robot.aba calls it. No allocation, no exception.
+  void acceleration(const double* q, const double* v, const double* u, double* qdd) noexcept;
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;

@@ -12,7 +12,7 @@ namespace nfdi {
 struct ArmModel::Impl {
   pinocchio::Model model;
   pinocchio::Data data;
-  Eigen::VectorXd q, v;
+  Eigen::VectorXd q, v, tau;
 };
 
 }  // namespace nfdi

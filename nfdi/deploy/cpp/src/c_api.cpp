@@ -1,8 +1,11 @@
 // The C interface of include/nfdi/dnf.h over nfdi::DnfLaw: argument checks (NULL pointers,
 // lengths) with their messages, the subnormal flush around the real-time calls, and the one
 // place where exceptions (construction only) become status codes.
+#include <cmath>
 #include <cstring>
+#include <memory>
 #include <new>
+#include <vector>
 #include <string>
 
 #include "data_file.hpp"
@@ -10,10 +13,19 @@
 #include "fp_env.hpp"
 #include "message.hpp"
 #include "nfdi/dnf.h"
+#include "velocity_estimate.hpp"
 
 struct nfdi_dnf {
-  explicit nfdi_dnf(const nfdi::DnfData& d) : law(d) { error[0] = '\0'; }
+  explicit nfdi_dnf(const nfdi::DnfData& d)
+      : law(d), observer(d.estimate.on ? new nfdi::VelocityObserver(d) : nullptr),
+        estimate(2 * static_cast<size_t>(d.n), 0.0) {
+    error[0] = '\0';
+  }
   nfdi::DnfLaw law;
+  // the velocity estimate in front of the law (theory.md §9.9), null when the file has none
+  std::unique_ptr<nfdi::VelocityObserver> observer;
+  std::vector<double> estimate;  // [q_m(k); q̌̇(k)], the law's input with the observer
+  bool observer_started = false;
   char error[512];
 };
 
@@ -37,6 +49,43 @@ int bad_length(nfdi_dnf* c, const char* call, const char* name, size_t got, long
 int null_argument(nfdi_dnf* c, const char* call, const char* name) {
   nfdi::Message(c->error, sizeof c->error).text(call).text(": ").text(name).text(" is NULL");
   return NFDI_E_NULL;
+}
+
+// |x| beyond which the law's products overflow (dnf.h: NFDI_E_NONFINITE)
+constexpr double kLargest = 1e154;
+
+// The step with the velocity estimate: the law is handed [q_m(k); q̌̇(k)]; the observer moves
+// only when the law took the step (a refused step leaves both as they were).
+int estimated_step(nfdi_dnf* c, long k, const double* x, const double* xd_k,
+                   const double* xd_k1, double* tau_out) noexcept {
+  const int two = 2 * c->law.n();
+  for (int i = 0; i < two; ++i)
+    if (!std::isfinite(x[i]))  // the law refuses it and names the entry
+      return c->law.step(k, x, xd_k, xd_k1, tau_out, c->error, sizeof c->error);
+  for (int i = 0; i < two; ++i)
+    if (std::fabs(x[i]) > kLargest) {  // the measured velocity too, though the law gets q̌̇
+      nfdi::Message(c->error, sizeof c->error)
+          .text("nfdi_dnf_step(k=").integer(k).text("): x[").integer(i).text("] = ")
+          .number(x[i])
+          .text(" is finite but so large that the law's products overflow; the step was "
+                "refused and the controller's state is unchanged - check the measurement");
+      return NFDI_E_NONFINITE;
+    }
+  if (!c->observer_started) c->observer->reset(x);
+  if (!c->observer->propose(x, c->estimate.data())) {
+    nfdi::Message(c->error, sizeof c->error)
+        .text("nfdi_dnf_step(k=").integer(k)
+        .text("): the velocity estimate is not finite (the measurement jumped so far that "
+              "the observer's model overflows); the step was refused and the controller's "
+              "state is unchanged - check the measurement");
+    return NFDI_E_NONFINITE;
+  }
+  int rc = c->law.step(k, c->estimate.data(), xd_k, xd_k1, tau_out, c->error, sizeof c->error);
+  if (rc == NFDI_OK || rc == NFDI_E_OUTPUT) {
+    c->observer->commit();
+    c->observer_started = true;
+  }
+  return rc;
 }
 
 }  // namespace
@@ -96,7 +145,12 @@ int nfdi_dnf_reset(nfdi_dnf* c, const double* x0, size_t x0_len, const double* x
   if (xd0_len != size_t(two))
     return bad_length(c, "nfdi_dnf_reset", "xd0", xd0_len, two, "the reference x_d = [q_d; qd_d]");
   nfdi::FlushSubnormals flush;
-  return c->law.reset(x0, xd0, c->error, sizeof c->error);
+  int rc = c->law.reset(x0, xd0, c->error, sizeof c->error);
+  if (rc == NFDI_OK && c->observer) {
+    c->observer->reset(x0);  // the law starts at the estimate of y(0), y(0) itself
+    c->observer_started = true;
+  }
+  return rc;
 }
 
 int nfdi_dnf_step(nfdi_dnf* c, long k, const double* x, size_t x_len, const double* xd_k,
@@ -117,7 +171,8 @@ int nfdi_dnf_step(nfdi_dnf* c, long k, const double* x, size_t x_len, const doub
     return bad_length(c, call, "xd_k1", xd_k1_len, two, "the reference x_d(k+1) = [q_d; qd_d]");
   if (tau_len != size_t(n)) return bad_length(c, call, "tau_out", tau_len, n, "the torque u");
   nfdi::FlushSubnormals flush;
-  return c->law.step(k, x, xd_k, xd_k1, tau_out, c->error, sizeof c->error);
+  if (!c->observer) return c->law.step(k, x, xd_k, xd_k1, tau_out, c->error, sizeof c->error);
+  return estimated_step(c, k, x, xd_k, xd_k1, tau_out);
 }
 
 int nfdi_dnf_notify_applied(nfdi_dnf* c, const double* u, size_t u_len) {
@@ -127,6 +182,7 @@ int nfdi_dnf_notify_applied(nfdi_dnf* c, const double* u, size_t u_len) {
   if (u_len != size_t(c->law.n()))
     return bad_length(c, "nfdi_dnf_notify_applied", "u", u_len, c->law.n(), "the torque u");
   nfdi::FlushSubnormals flush;
+  if (c->observer) c->observer->applied(u);  // the torque over the observer's next period
   c->law.notify_applied(u);
   return NFDI_OK;
 }
@@ -159,6 +215,18 @@ int nfdi_dnf_dnf_state(const nfdi_dnf* c, double* x_hat, size_t len) {
   const auto& s = c->law.dnf_state();
   if (len != s.size()) return NFDI_E_LENGTH;
   for (size_t i = 0; i < len; ++i) x_hat[i] = s[i];
+  return NFDI_OK;
+}
+
+int nfdi_dnf_velocity_estimate(const nfdi_dnf* c, double* velocity, double* disturbance,
+                               size_t len) {
+  if (!c || !velocity || !disturbance) return NFDI_E_NULL;
+  if (!c->observer) return NFDI_E_UNSUPPORTED;
+  if (len != size_t(c->law.n())) return NFDI_E_LENGTH;
+  for (size_t i = 0; i < len; ++i) {
+    velocity[i] = c->observer->velocity()[i];
+    disturbance[i] = c->observer->disturbance()[i];
+  }
   return NFDI_OK;
 }
 

@@ -31,8 +31,6 @@ const std::set<std::string> kTopFields = {
 // The DNF's extensions that format version 1 reserves a field for and this library does not
 // implement: the file must say null (docs/src/deploy.md).
 const char* const kExtensions[][2] = {
-    {"velocity_estimate", "a model-based velocity estimate (the DNF told its encoder "
-                          "differences velocity)"},
     {"predictor", "a latency predictor (the DNF told its loop's latency)"}};
 
 struct Reader {
@@ -128,6 +126,36 @@ std::string read_file(const std::string& path, const std::string& what) {
   return buffer.str();
 }
 
+// `where`.urdf (a file of the directory, its SHA-256 checked) and `where`.locked_joints
+void read_urdf(const Reader& rd, const Json& robot, const std::string& where,
+               const std::string& directory, std::string& urdf_xml,
+               std::vector<LockedJoint>& out) {
+  std::string urdf = rd.text(rd.field(robot, "urdf", where), where + ".urdf");
+  if (urdf.empty() || urdf.find('/') != std::string::npos || urdf.find('\\') != std::string::npos)
+    rd.bad(where + ".urdf must name a file of the data directory, got \"" + urdf + "\"");
+  std::string path = directory + "/" + urdf;
+  urdf_xml = read_file(path, "the URDF");
+  std::string want = rd.text(rd.field(robot, "urdf_sha256", where), where + ".urdf_sha256");
+  Sha256 h;
+  h.update(urdf_xml);
+  std::string got = h.hexdigest();
+  if (got != want)
+    throw DataError(NFDI_E_MISMATCH, path + " is not the URDF text nfdi wrote (SHA-256 " +
+                                         got + ", the data file says " + want +
+                                         "); write the data directory again");
+  const std::string lw = where + ".locked_joints";
+  const Json& locked = rd.field(robot, "locked_joints", where);
+  if (!locked.is_array()) rd.bad(lw + " must be an array");
+  for (const Json& lj : locked.array(lw)) {
+    LockedJoint j;
+    j.name = rd.text(rd.field(lj, "name", lw + "[]"), lw + "[].name");
+    const Json& pos = rd.field(lj, "position", lw + "[" + j.name + "]");
+    if (!pos.is_array()) rd.bad(lw + "[" + j.name + "].position must be an array");
+    j.position = rd.vector(pos, pos.array("position").size(), lw + "[" + j.name + "].position");
+    out.push_back(j);
+  }
+}
+
 void read_robot(const Reader& rd, const Json& robot, const std::string& directory,
                 DnfData& d) {
   d.robot_name = rd.text(rd.field(robot, "name", "robot"), "robot.name");
@@ -139,30 +167,7 @@ void read_robot(const Reader& rd, const Json& robot, const std::string& director
   for (const Json& nm : names.array("robot.joint_names"))
     d.joint_names.push_back(rd.text(nm, "robot.joint_names[]"));
   d.fingerprint = rd.text(rd.field(robot, "fingerprint", "robot"), "robot.fingerprint");
-  std::string urdf = rd.text(rd.field(robot, "urdf", "robot"), "robot.urdf");
-  if (urdf.empty() || urdf.find('/') != std::string::npos || urdf.find('\\') != std::string::npos)
-    rd.bad("robot.urdf must name a file of the data directory, got \"" + urdf + "\"");
-  std::string path = directory + "/" + urdf;
-  d.urdf_xml = read_file(path, "the URDF");
-  std::string want = rd.text(rd.field(robot, "urdf_sha256", "robot"), "robot.urdf_sha256");
-  Sha256 h;
-  h.update(d.urdf_xml);
-  std::string got = h.hexdigest();
-  if (got != want)
-    throw DataError(NFDI_E_MISMATCH, path + " is not the URDF text nfdi wrote (SHA-256 " +
-                                         got + ", the data file says " + want +
-                                         "); write the data directory again");
-  const Json& locked = rd.field(robot, "locked_joints", "robot");
-  if (!locked.is_array()) rd.bad("robot.locked_joints must be an array");
-  for (const Json& lj : locked.array("robot.locked_joints")) {
-    LockedJoint j;
-    j.name = rd.text(rd.field(lj, "name", "robot.locked_joints[]"), "robot.locked_joints[].name");
-    const Json& pos = rd.field(lj, "position", "robot.locked_joints[" + j.name + "]");
-    if (!pos.is_array()) rd.bad("robot.locked_joints[" + j.name + "].position must be an array");
-    j.position = rd.vector(pos, pos.array("position").size(),
-                           "robot.locked_joints[" + j.name + "].position");
-    d.locked.push_back(j);
-  }
+  read_urdf(rd, robot, "robot", directory, d.urdf_xml, d.locked);
   const Json& effort = rd.field(robot, "effort_limit", "robot");
   if (!effort.is_array() || effort.array("robot.effort_limit").size() != size_t(d.n))
     rd.bad("robot.effort_limit must have " + std::to_string(d.n) + " entries (null: unlimited)");
@@ -295,6 +300,46 @@ void read_arrays(const Reader& rd, const Json& priors, const Json& weights, DnfD
   d.W_start = rd.array(rd.field(weights, "W_start", "weights"), {n, nr}, "weights.W_start");
 }
 
+// velocity_estimate: null, or the extended-state observer on a robot model (theory.md §9.9)
+void read_estimate(const Reader& rd, const Json& ve, const std::string& directory,
+                   DnfData& d) {
+  if (ve.is_null()) return;
+  const std::string w = "velocity_estimate";
+  VelocityEstimateData& e = d.estimate;
+  std::string kind = rd.text(rd.field(ve, "kind", w), w + ".kind");
+  if (kind != "extended-state observer")
+    rd.fail(NFDI_E_UNSUPPORTED, w + ".kind = '" + kind + "' is not the extended-state observer "
+                                    "this library implements");
+  double latency = rd.number(rd.field(ve, "torque_latency", w), w + ".torque_latency");
+  if (latency != 0.0)
+    rd.fail(NFDI_E_UNSUPPORTED, w + ".torque_latency = " + std::to_string(latency) +
+                                    ": an observer aligned to a loop latency (the DNF told its "
+                                    "latency) is not implemented by this library");
+  e.bandwidth = rd.number(rd.field(ve, "bandwidth", w), w + ".bandwidth");
+  if (!(e.bandwidth > 0)) rd.bad(w + ".bandwidth must be > 0");
+  std::vector<double> l = rd.vector(rd.field(ve, "gains", w), 3, w + ".gains");
+  e.l1 = l[0], e.l2 = l[1], e.l3 = l[2];
+  const double p = std::exp(-e.bandwidth * d.delta), dl = d.delta;
+  const double want[3] = {1.0 - p * p * p, 3.0 * (1.0 - p) * (1.0 - p) * (1.0 + p) / (2.0 * dl),
+                          (1.0 - p) * (1.0 - p) * (1.0 - p) / (dl * dl)};
+  for (int i = 0; i < 3; ++i)
+    if (!(std::fabs(l[i] - want[i]) <= 1e-9 * std::fabs(want[i])))
+      rd.bad(w + ".gains[" + std::to_string(i) + "] is not the gain of the bandwidth " +
+             std::to_string(e.bandwidth) + " rad/s at delta " + std::to_string(dl));
+  const Json& model = rd.field(ve, "model", w);
+  const std::string mw = w + ".model";
+  std::string mkind = rd.text(rd.field(model, "kind", mw), mw + ".kind");
+  if (mkind != "RobotModel")
+    rd.fail(NFDI_E_UNSUPPORTED, mw + ".kind = '" + mkind + "': this library runs the observer "
+                                     "on a robot model only (RobotModel; the rule model is not "
+                                     "implemented)");
+  e.robot_name = rd.text(rd.field(model, "name", mw), mw + ".name");
+  e.fingerprint = rd.text(rd.field(model, "fingerprint", mw), mw + ".fingerprint");
+  read_urdf(rd, model, mw, directory, e.urdf_xml, e.locked);
+  e.inertias = rd.array(rd.field(model, "inertias", mw), {d.n, 13}, mw + ".inertias");
+  e.on = true;
+}
+
 }  // namespace
 
 DnfData read_data_directory(const std::string& directory) {
@@ -343,6 +388,7 @@ DnfData read_data_directory(const std::string& directory) {
   read_model(rd, rd.field(doc, "model", "the document"), d);
   read_arrays(rd, rd.field(doc, "priors", "the document"), rd.field(doc, "weights", "the document"),
               d);
+  read_estimate(rd, rd.field(doc, "velocity_estimate", "the document"), directory, d);
   return d;
 }
 

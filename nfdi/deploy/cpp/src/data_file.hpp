@@ -27,6 +27,18 @@ struct Entry {
   int a, b;    // 0-based; b = 0 for g; a <= b for D
 };
 
+// The velocity estimate of docs/src/theory.md §9.9 (nfdi.control.velocity_estimate): an
+// extended-state observer on the robot the DNF's physical priors were fitted to.
+struct VelocityEstimateData {
+  bool on = false;                    // the file's DNF runs it (velocity_estimate not null)
+  double bandwidth = 0.0;             // ω_o (rad/s)
+  double l1 = 0.0, l2 = 0.0, l3 = 0.0;  // the observer gains (poles at exp(−ω_o δ))
+  // the observer's own model: a robot built from its URDF text, locked joints, inertias
+  std::string robot_name, fingerprint, urdf_xml;
+  std::vector<LockedJoint> locked;
+  std::vector<double> inertias;       // n × 13: mass, centre of mass (3), inertia (3 × 3)
+};
+
 struct DnfData {
   // robot
   std::string robot_name;
@@ -65,6 +77,7 @@ struct DnfData {
   std::vector<double> M0, A0, b0;
   // weights in the paper's layout (n, (3n+1) m), row-major: W_0 (empty: 0) and Ŵ(0)
   std::vector<double> W0, W_start;
+  VelocityEstimateData estimate;
 };
 
 DnfData read_data_directory(const std::string& directory);

@@ -71,7 +71,7 @@ typedef enum nfdi_status {
 /* The version of the law this library implements (nfdi.control.dnf.LAW_VERSION) and of the
  * data file format it reads. nfdi_dnf_create refuses a data file of another law version. */
 #define NFDI_DNF_LAW_VERSION 4
-#define NFDI_DNF_FORMAT_VERSION 1
+#define NFDI_DNF_FORMAT_VERSION 2
 
 typedef struct nfdi_dnf nfdi_dnf;
 
@@ -138,6 +138,12 @@ NFDI_API size_t nfdi_dnf_weight_count(const nfdi_dnf *c);  /* n (3n+1) m */
 /* The last step's terms (each n): u_Ic, u_Ia, u_p, u_n (u = u_Ic + u_Ia + u_p + u_n). */
 NFDI_API int nfdi_dnf_terms(const nfdi_dnf *c, double *u_Ic, double *u_Ia, double *u_p,
                             double *u_n, size_t len);
+/* The velocity estimate's q̌̇ and ď (each n) after the last step, when the data file's DNF runs
+ * one (its encoder differences velocity: docs/src/theory.md §9.9); NFDI_E_UNSUPPORTED when it
+ * does not. With the estimate, nfdi_dnf_step still takes the measurement x = [q_m; q̇_m]: the
+ * library hands the law [q_m; q̌̇] itself, and nfdi_dnf_notify_applied feeds the observer. */
+NFDI_API int nfdi_dnf_velocity_estimate(const nfdi_dnf *c, double *velocity,
+                                        double *disturbance, size_t len);
 /* The effort limits the law was told (n; +inf where unlimited), as the data file records. */
 NFDI_API int nfdi_dnf_effort_limit(const nfdi_dnf *c, double *out, size_t len);
 

@@ -1,0 +1,81 @@
+#include "velocity_estimate.hpp"
+
+#include <cmath>
+
+#include "nfdi/dnf.h"
+
+namespace nfdi {
+
+VelocityObserver::VelocityObserver(const DnfData& d)
+    : n_(d.n), delta_(d.delta), l1_(d.estimate.l1), l2_(d.estimate.l2), l3_(d.estimate.l3),
+      q_(d.n, 0.0), v_(d.n, 0.0), d_(d.n, 0.0), u_(d.n, 0.0), q_next_(d.n, 0.0),
+      v_next_(d.n, 0.0), d_next_(d.n, 0.0), a_(d.n, 0.0) {
+  const VelocityEstimateData& e = d.estimate;
+  robot_.reset(new ArmModel(e.urdf_xml, e.locked));
+  if (robot_->n() != n_)
+    throw DataError(NFDI_E_MISMATCH, "the velocity estimate's URDF builds an arm of " +
+                                         std::to_string(robot_->n()) + " joints; the DNF has " +
+                                         std::to_string(n_));
+  for (int j = 0; j < n_; ++j)
+    if (robot_->joint_names()[j] != d.joint_names[j])
+      throw DataError(NFDI_E_MISMATCH, "joint " + std::to_string(j) + " of the velocity "
+                                       "estimate's arm is '" + robot_->joint_names()[j] +
+                                       "'; the DNF's is '" + d.joint_names[j] + "'");
+  robot_->set_inertias(e.inertias);
+  const std::string mine = robot_->fingerprint();
+  if (mine != e.fingerprint)
+    throw DataError(NFDI_E_MISMATCH,
+                    "the velocity estimate's robot '" + e.robot_name + "' (its URDF with the "
+                    "file's inertias) has fingerprint " + mine + ", not " + e.fingerprint +
+                    " as the data file says: write the data directory again");
+}
+
+void VelocityObserver::reset(const double* x0) noexcept {
+  for (int i = 0; i < n_; ++i) {
+    q_[i] = x0[i];
+    v_[i] = x0[n_ + i];
+    d_[i] = 0.0;
+  }
+  have_u_ = false;
+}
+
+bool VelocityObserver::propose(const double* x, double* estimate) noexcept {
+  const int n = n_;
+  const double dl = delta_, half = 0.5 * dl * dl;
+  if (!have_u_) {
+    for (int i = 0; i < n; ++i) {
+      q_next_[i] = x[i];
+      v_next_[i] = v_[i];
+      d_next_[i] = d_[i];
+    }
+  } else {
+    robot_->acceleration(q_.data(), v_.data(), u_.data(), a_.data());
+    for (int i = 0; i < n; ++i) {
+      const double a = a_[i] + d_[i];
+      const double eps = x[i] - ((q_[i] + dl * v_[i]) + half * a);
+      q_next_[i] = x[i] - (1.0 - l1_) * eps;
+      v_next_[i] = (v_[i] + dl * a) + l2_ * eps;
+      d_next_[i] = d_[i] + l3_ * eps;
+    }
+  }
+  bool finite = true;
+  for (int i = 0; i < n; ++i) {
+    estimate[i] = x[i];
+    estimate[n + i] = v_next_[i];
+    finite = finite && std::isfinite(x[i]) && std::isfinite(v_next_[i]);
+  }
+  return finite;
+}
+
+void VelocityObserver::commit() noexcept {
+  q_.swap(q_next_);
+  v_.swap(v_next_);
+  d_.swap(d_next_);
+}
+
+void VelocityObserver::applied(const double* u) noexcept {
+  for (int i = 0; i < n_; ++i) u_[i] = u[i];
+  have_u_ = true;
+}
+
+}  // namespace nfdi

@@ -40,6 +40,20 @@ def test_deploy_refuses_what_the_library_does_not_implement(tmp_path, capsys, ar
     assert not (tmp_path / "d").exists()
 
 
+def test_dnf_behind_its_velocity_estimate_is_deployable(ur5_arm):
+    """``dnf+obs`` (the DNF behind its velocity estimate, theory.md §9.9) is deployable: its
+    data file carries the observer on the robot of the DNF's physical priors."""
+    from nfdi.deploy.data_file import data_document
+    from nfdi.deploy.project import check_controller_name
+
+    check_controller_name("dnf+obs")
+    ctrl = ur5_arm.controller("dnf+obs", seed=0, scenario=ur5_arm.scenario(1.0))
+    doc, _ = data_document(ctrl)
+    model = doc["velocity_estimate"]["model"]
+    assert model["kind"] == "RobotModel"
+    assert model["fingerprint"] != doc["robot"]["fingerprint"]  # the perturbed robot
+
+
 def test_deploy_refuses_a_non_empty_out_unless_forced(tmp_path, capsys):
     (tmp_path / "d").mkdir()
     (tmp_path / "d" / "mine.txt").write_text("keep")

@@ -66,18 +66,22 @@ nfdi_dnf* create(const char* dir) {
 // x̂, Ŵ and the status, preallocated so that taking one allocates nothing
 struct Snapshot {
   explicit Snapshot(const nfdi_dnf* c)
-      : x_hat(2 * nfdi_dnf_joints(c)), W(nfdi_dnf_weight_count(c)) {}
+      : x_hat(2 * nfdi_dnf_joints(c)), W(nfdi_dnf_weight_count(c)),
+        estimate(2 * nfdi_dnf_joints(c)) {}
   void take(const nfdi_dnf* c) {
     nfdi_dnf_dnf_state(c, x_hat.data(), x_hat.size());
     nfdi_dnf_weights(c, W.data(), W.size());
     nfdi_dnf_status(c, &status);
+    const size_t n = estimate.size() / 2;  // the velocity estimate's q̌̇, ď (if it runs one)
+    nfdi_dnf_velocity_estimate(c, estimate.data(), estimate.data() + n, n);
   }
   bool same(const Snapshot& o) const {
     return std::memcmp(x_hat.data(), o.x_hat.data(), x_hat.size() * 8) == 0 &&
            std::memcmp(W.data(), o.W.data(), W.size() * 8) == 0 &&
+           std::memcmp(estimate.data(), o.estimate.data(), estimate.size() * 8) == 0 &&
            std::memcmp(&status, &o.status, sizeof status) == 0;
   }
-  std::vector<double> x_hat, W;
+  std::vector<double> x_hat, W, estimate;
   nfdi_dnf_status_info status{};
 };
 

@@ -16,7 +16,18 @@ better of X and its variants (:func:`best_of`; the DNF's side too, ``dnf`` / ``d
 ``dnf`` / ``dnf+obs`` / ``dnf-raw``), and the row is named for both.
 
 A controller *tracks* a cell when every run completed, saturated at most 20 % of its steps
-after the first second, and had an RMS error ≤ :data:`TRACK_BAND` on every joint.
+after the first second, had an RMS error ≤ :data:`TRACK_BAND` on every joint, a first-second
+peak speed ≤ :data:`MAX_PEAK_SPEED` v̄_l on every joint (except in ``initial-error``, where it
+is reported beside the score, not required: the raw 0.1-rad start is that scenario's point),
+and a torque variation ≤ :data:`MAX_VARIATION_RATIO` × the cell's reference: ct-exact's in
+the same (arm, scenario, δ), or where ct-exact does not complete every run, the median over
+the controllers that do (:func:`variation_reference`). A condition whose figure the runs did
+not record (a suite run before these figures existed) is not checked, and the tables say so.
+
+Beside the score, per cell (:class:`Cell`): the worst joint's RMS, max |e| after 1 s, the
+torque total variation per second ÷ τ_max and the Δu sign-flip rate (worst joint, mean over
+runs), the first-second peak |q̇_l|/v̄_l and saturated share (worst run), and the settling
+time (worst joint and run; :func:`nfdi.bench.runs.effort_metrics`).
 ``ct-exact`` and ``dct-exact`` know the exact plant model: they are oracles, labelled so.
 """
 
@@ -32,6 +43,8 @@ from nfdi.study.statistics import Summary, summarize
 
 __all__ = [
     "INTERVAL_MIN_RUNS",
+    "MAX_PEAK_SPEED",
+    "MAX_VARIATION_RATIO",
     "ORACLES",
     "TRACK_BAND",
     "Cell",
@@ -42,6 +55,7 @@ __all__ = [
     "leaderboard_markdown",
     "leaderboard_tex",
     "sweep_table",
+    "variation_reference",
     "write_runs_csv",
     "write_summary_csv",
 ]
@@ -50,6 +64,12 @@ __all__ = [
 TRACK_BAND = 0.05
 #: Largest saturated fraction of the steps after the first second for "tracks".
 MAX_SATURATION = 0.2
+#: Largest first-second peak |q̇_l| / v̄_l for "tracks" (not in initial-error).
+MAX_PEAK_SPEED = 1.5
+#: Largest torque variation per second, as a multiple of the cell's reference, for "tracks".
+MAX_VARIATION_RATIO = 3.0
+#: The scenario whose peak speed is reported, not required, for "tracks".
+RAW_START_SCENARIO = "initial-error"
 #: Below this many runs a cell's interval is its min–max range.
 INTERVAL_MIN_RUNS = 3
 #: Controllers that know the plant's exact rigid-body model at t = 0 (oracles in the nominal,
@@ -58,7 +78,7 @@ INTERVAL_MIN_RUNS = 3
 #: T/2), i.e. ct-exact's; the -exact+pred ones predict with the plant's model too.
 ORACLES = frozenset({"ct-exact", "dct-exact", "ct-nominal", "ct-exact+pred", "dct-exact+pred"})
 _METRICS = ("rms", "rms_last20", "max_error", "settling", "torque_rms", "torque_peak",
-            "chattering")
+            "chattering", "torque_variation", "sign_flips", "peak_speed")
 
 
 @dataclass(frozen=True)
@@ -75,6 +95,13 @@ class Cell:
     max_saturation: float | None
     worst_joint_rms: float | None
     diverged_at: tuple[float, ...]
+    max_error: float | None = None
+    torque_variation: float | None = None
+    sign_flips: float | None = None
+    peak_speed: float | None = None
+    saturation_first: float | None = None
+    settling: float | None = None
+    variation_reference: float | None = None
 
     @property
     def interval(self) -> tuple[float, float] | None:
@@ -87,11 +114,32 @@ class Cell:
         return (s.minimum, s.maximum)
 
     @property
-    def tracks(self) -> bool:
+    def tracks_error(self) -> bool:
         """Completed, ≤ 20 % saturated after 1 s, every joint's RMS ≤ TRACK_BAND."""
         return (self.failed == 0 and self.score.n > 0 and self.max_saturation is not None
                 and self.max_saturation <= MAX_SATURATION
                 and self.worst_joint_rms is not None and self.worst_joint_rms <= TRACK_BAND)
+
+    @property
+    def speed_ok(self) -> bool | None:
+        """First-second peak |q̇_l| ≤ MAX_PEAK_SPEED v̄_l on every joint (None: not recorded)."""
+        return None if self.peak_speed is None else self.peak_speed <= MAX_PEAK_SPEED
+
+    @property
+    def variation_ok(self) -> bool | None:
+        """Torque variation ≤ MAX_VARIATION_RATIO × the cell's reference (None: unknown)."""
+        if self.torque_variation is None or self.variation_reference is None:
+            return None
+        return self.torque_variation <= MAX_VARIATION_RATIO * self.variation_reference
+
+    @property
+    def tracks(self) -> bool:
+        """tracks_error, and the peak-speed (not in initial-error) and torque-variation
+        conditions where the runs recorded their figures (module docstring)."""
+        checks = [self.variation_ok]
+        if self.scenario != RAW_START_SCENARIO:
+            checks.append(self.speed_ok)
+        return self.tracks_error and all(c is not False for c in checks)
 
     def label(self) -> str:
         """The controller's name, with "(oracle)" for the exact-model ones."""
@@ -137,10 +185,12 @@ def cells_of(records: Iterable[dict[str, Any]]) -> list[Cell]:
         seen.add(run)
         key = (rec["arm"], rec["scenario"], float(rec.get("delta") or 0.0), rec["controller"])
         groups.setdefault(key, []).append(rec)
-    return [_cell(key, recs) for key, recs in groups.items()]
+    return with_references([_cell(key, recs) for key, recs in groups.items()])
 
 
 def _cell(key: tuple[str, str, float, str], recs: list[dict[str, Any]]) -> Cell:
+    from nfdi.bench.cell_figures import cell_figures
+
     ok = [r for r in recs if r.get("status") == "completed" and r.get("score") is not None]
     sats = [r["metrics"]["saturation"] for r in ok]
     worst = [max(r["metrics"]["rms"]) for r in ok]
@@ -148,7 +198,33 @@ def _cell(key: tuple[str, str, float, str], recs: list[dict[str, Any]]) -> Cell:
     return Cell(*key, runs=len(recs), failed=len(recs) - len(ok),
                 score=summarize([r["score"] for r in ok]),
                 max_saturation=max(sats) if sats else None,
-                worst_joint_rms=max(worst) if worst else None, diverged_at=diverged)
+                worst_joint_rms=max(worst) if worst else None, diverged_at=diverged,
+                **cell_figures(ok))
+
+
+def variation_reference(cells: Sequence[Cell]) -> float | None:
+    """The torque-variation reference of one (arm, scenario, δ)'s cells: ct-exact's when it
+    completed every run, else the median over the controllers that did (None: no figure)."""
+    import statistics
+
+    done = [c for c in cells if c.failed == 0 and c.score.n > 0
+            and c.torque_variation is not None]
+    exact = [c for c in done if c.controller == "ct-exact"]
+    if exact:
+        return exact[0].torque_variation
+    return statistics.median(c.torque_variation for c in done) if done else None
+
+
+def with_references(cells: Sequence[Cell]) -> list[Cell]:
+    """The cells with their :attr:`Cell.variation_reference` set (per arm, scenario, δ)."""
+    import dataclasses
+
+    groups: dict[tuple[str, str, float], list[Cell]] = {}
+    for c in cells:
+        groups.setdefault((c.arm, c.scenario, c.delta), []).append(c)
+    refs = {key: variation_reference(group) for key, group in groups.items()}
+    return [dataclasses.replace(c, variation_reference=refs[(c.arm, c.scenario, c.delta)])
+            for c in cells]
 
 
 def _rank_key(cell: Cell) -> tuple[int, float]:
@@ -175,7 +251,7 @@ def write_runs_csv(records: Sequence[dict[str, Any]], path: str | Path) -> Path:
     """Tidy CSV: one row per run × joint, every setting as a column."""
     settings = ("key", "arm", "scenario", "controller", "seed", "delta", "control_delta",
                 "duration", "status", "diverged_at", "score", "wall_time")
-    header = [*settings, "joint", "joint_name", "saturation", *_METRICS]
+    header = [*settings, "joint", "joint_name", "saturation", "saturation_first", *_METRICS]
     path = Path(path)
     with open(path, "w", newline="") as fh:
         writer = csv.writer(fh)
@@ -188,7 +264,7 @@ def write_runs_csv(records: Sequence[dict[str, Any]], path: str | Path) -> Path:
                 vals = [(m.get(k) or [None] * (j + 1))[j] if m.get(k) is not None else None
                         for k in _METRICS]
                 writer.writerow([*base, j + 1, names[j] if j < len(names) else "",
-                                 m.get("saturation"), *vals])
+                                 m.get("saturation"), m.get("saturation_first"), *vals])
     return path
 
 
@@ -196,14 +272,25 @@ def _summary_row(c: Cell) -> dict[str, Any]:
     return {"arm": c.arm, "scenario": c.scenario, "delta": c.delta, "controller": c.controller,
             "oracle": is_oracle(c.controller), "runs": c.runs, "failed": c.failed,
             "score": c.score, "max_saturation": c.max_saturation,
-            "worst_joint_rms": c.worst_joint_rms, "tracks": c.tracks}
+            "worst_joint_rms": c.worst_joint_rms, "max_error": c.max_error,
+            "torque_variation": c.torque_variation, "variation_reference":
+            c.variation_reference, "sign_flips": c.sign_flips, "peak_speed": c.peak_speed,
+            "saturation_first": c.saturation_first, "settling": c.settling,
+            "tracks": c.tracks}
 
 
 SUMMARY_COLUMNS = (("arm", "arm"), ("scenario", "scenario"), ("delta", "delta [s]"),
                    ("controller", "controller"), ("oracle", "oracle"), ("runs", "runs"),
                    ("failed", "failed"), ("score", "score [rad]"),
                    ("max_saturation", "max saturation"),
-                   ("worst_joint_rms", "worst joint RMS [rad]"), ("tracks", "tracks"))
+                   ("worst_joint_rms", "worst joint RMS [rad]"),
+                   ("max_error", "max |e| after 1 s [rad]"),
+                   ("torque_variation", "torque variation [1/s]"),
+                   ("variation_reference", "torque variation reference [1/s]"),
+                   ("sign_flips", "du sign flips [1/s]"),
+                   ("peak_speed", "first-second peak speed / v_max"),
+                   ("saturation_first", "first-second saturation"),
+                   ("settling", "settling [s]"), ("tracks", "tracks"))
 
 
 def write_summary_csv(cells: Sequence[Cell], path: str | Path) -> Path:
@@ -224,9 +311,28 @@ def _default_cells(cells: Sequence[Cell], defaults: dict[str, float]) -> list[Ce
     return [c for c in cells if abs(c.delta - defaults.get(c.arm, c.delta)) < 1e-12]
 
 
+def _fig(value: float | None, fmt: str = "{:.2g}") -> str:
+    if value is None:
+        return "n/r"
+    return "never" if value == float("inf") else fmt.format(value)
+
+
+def _flag(ok: bool | None, text: str) -> str:
+    return text + (" ✗" if ok is False else "")
+
+
+RANKING_KEY = ("*worst*: the worst joint's RMS after 1 s; *max e*: max |e| after 1 s (rad); "
+               "*TV*: torque total variation per second ÷ τ_max (1/s, worst joint, mean over "
+               "runs; ✗ above 3× the cell's reference); *flips*: Δu sign changes per second; "
+               "*q̇/v̄*: first-second peak |q̇_l| / v̄_l (✗ above 1.5); *sat₁*: first-second "
+               "saturated share; *settle*: time |e| stays ≤ 0.02 rad from (s); n/r: not "
+               "recorded by these runs (appears on the next re-run).\n")
+
+
 def ranked_tables(cells: Sequence[Cell], defaults: dict[str, float]) -> str:
-    """Per scenario and arm: the controllers ranked by score, with their intervals."""
-    out: list[str] = []
+    """Per scenario and arm: the controllers ranked by score, with their intervals and the
+    figures beside the score (:data:`RANKING_KEY`)."""
+    out: list[str] = [RANKING_KEY]
     chosen = _default_cells(cells, defaults)
     for scen in _ordered({c.scenario for c in chosen}):
         out.append(f"### {scen}\n")
@@ -234,12 +340,17 @@ def ranked_tables(cells: Sequence[Cell], defaults: dict[str, float]) -> str:
             group = sorted((c for c in chosen if c.scenario == scen and c.arm == arm),
                            key=_rank_key)
             out.append(f"**{arm}** (δ = {defaults.get(arm, group[0].delta) * 1e3:g} ms)\n")
-            out.append("| rank | controller | score [rad] (95 % CI) | runs | max sat. | "
-                       "tracks |\n|---:|---|---|---:|---:|:-:|")
+            out.append("| # | controller | score [rad] (95 % CI) | worst | max e | TV | flips | "
+                       "q̇/v̄ | sat₁ | settle | tracks |\n"
+                       "|---:|---|---|---:|---:|---:|---:|---:|---:|---:|:-:|")
             for i, c in enumerate(group, 1):
-                sat = "—" if c.max_saturation is None else f"{c.max_saturation:.0%}"
-                out.append(f"| {i} | {c.label()} | {c.score_text()} | {c.runs} | {sat} | "
-                           f"{'yes' if c.tracks else 'no'} |")
+                out.append(f"| {i} | {c.label()} | {c.score_text()} | "
+                           f"{_fig(c.worst_joint_rms)} | {_fig(c.max_error)} | "
+                           f"{_flag(c.variation_ok, _fig(c.torque_variation))} | "
+                           f"{_fig(c.sign_flips, '{:.3g}')} | "
+                           f"{_flag(c.speed_ok, _fig(c.peak_speed))} | "
+                           f"{_fig(c.saturation_first, '{:.0%}')} | "
+                           f"{_fig(c.settling, '{:.3g}')} | {'yes' if c.tracks else 'no'} |")
             out.append("")
     return "\n".join(out)
 
@@ -268,45 +379,76 @@ def _best_in(index: dict[tuple[str, str, str], Cell], scen: str, arm: str,
     return best_of(index[(scen, arm, m)] for m in members if (scen, arm, m) in index)
 
 
-def win_tie_loss(cells: Sequence[Cell], defaults: dict[str, float]) -> str:
-    """Per scenario: DNF against each baseline on every arm (W/T/L) and the totals; a
-    controller with variants in the scenario counts its best (module docstring)."""
+#: The W/T/L marks: win, tie, loss, and both failed (counted apart from the ties).
+MARKS = {"win": "W", "tie": "T", "loss": "L", "both failed": "F"}
+#: Arms per W/T/L table (a wider suite is split, so a table fits an 800-px column).
+ARMS_PER_TABLE = 4
+
+
+def outcome(dnf: Cell, other: Cell) -> str:
+    """:func:`compare`, with a tie of two failed cells told apart as ``"both failed"``."""
+    res = compare(dnf, other)
+    if res == "tie" and (dnf.failed or dnf.interval is None) and \
+            (other.failed or other.interval is None):
+        return "both failed"
+    return res
+
+
+def wtl_outcomes(cells: Sequence[Cell], defaults: dict[str, float]
+                 ) -> dict[str, dict[str, dict[str, tuple[str, Cell, Cell]]]]:
+    """{scenario: {rival family label: {arm: (outcome, DNF's cell, rival's cell)}}}: DNF's best
+    of family against each rival family's best (module docstring)."""
     chosen = _default_cells(cells, defaults)
     index = {(c.scenario, c.arm, c.controller): c for c in chosen}
-    out: list[str] = []
+    table: dict[str, dict[str, dict[str, tuple[str, Cell, Cell]]]] = {}
     for scen in _ordered({c.scenario for c in chosen}):
         arms = _ordered_arms({c.arm for c in chosen if c.scenario == scen})
         families = _families({c.controller for c in chosen if c.scenario == scen})
         dnf = families.pop("dnf", None)
-        rivals = _ordered_ctrls(set(families))
-        if not rivals or dnf is None:
+        if dnf is None or not families:
             continue
-
-        out.append(f"### DNF against each baseline — {scen}\n")
-        if len(dnf) > 1:
-            out.append(f"DNF: the better of {', '.join(dnf)} on each arm.\n")
-        out.append("| baseline | " + " | ".join(arms) + " | W/T/L |")
-        out.append("|---|" + ":-:|" * len(arms) + "---|")
-        for rival in rivals:
-            marks, tally = [], {"win": 0, "tie": 0, "loss": 0}
+        rows: dict[str, dict[str, tuple[str, Cell, Cell]]] = {}
+        for rival in _ordered_ctrls(set(families)):
+            name = " / ".join(_labelled(m) for m in families[rival])
+            rows[name] = {}
             for arm in arms:
                 a, b = (_best_in(index, scen, arm, members)
                         for members in (dnf, families[rival]))
-                if a is None or b is None:
-                    marks.append("·")
-                    continue
-                res = compare(a, b)
-                tally[res] += 1
-                marks.append({"win": "W", "tie": "T", "loss": "L"}[res])
-            name = " / ".join(_labelled(m) for m in families[rival])
-            out.append(f"| {name} | " + " | ".join(marks) +
-                       f" | {tally['win']}/{tally['tie']}/{tally['loss']} |")
-        out.append("")
+                if a is not None and b is not None:
+                    rows[name][arm] = (outcome(a, b), a, b)
+        table[scen] = rows
+    return table
+
+
+def win_tie_loss(cells: Sequence[Cell], defaults: dict[str, float]) -> str:
+    """Per scenario: DNF against each baseline on every arm (W/T/L/F) and the totals, in
+    tables of at most :data:`ARMS_PER_TABLE` arms; a controller with variants in the scenario
+    counts its best (module docstring)."""
+    chosen = _default_cells(cells, defaults)
+    out: list[str] = []
+    for scen, rows in wtl_outcomes(cells, defaults).items():
+        arms = _ordered_arms({a for row in rows.values() for a in row})
+        members = _families({c.controller for c in chosen if c.scenario == scen})["dnf"]
+        out.append(f"### DNF against each baseline — {scen}\n")
+        if len(members) > 1:
+            out.append(f"DNF: the better of {', '.join(members)} on each arm.\n")
+        for k in range(0, len(arms), ARMS_PER_TABLE):
+            part = arms[k:k + ARMS_PER_TABLE]
+            last = k + ARMS_PER_TABLE >= len(arms)
+            out.append("| baseline | " + " | ".join(part) + (" | W/T/L/F |" if last else " |"))
+            out.append("|---|" + ":-:|" * len(part) + ("---|" if last else ""))
+            for name, row in rows.items():
+                marks = [MARKS[row[a][0]] if a in row else "·" for a in part]
+                tally = "/".join(str(sum(r[0] == res for r in row.values())) for res in MARKS)
+                out.append(f"| {name} | " + " | ".join(marks) +
+                           (f" | {tally} |" if last else " |"))
+            out.append("")
     return "\n".join(out)
 
 
 def sweep_table(cells: Sequence[Cell]) -> str:
-    """The δ sweep: per arm, each controller's score at each δ, and the largest δ it tracks."""
+    """The δ sweep: per arm, each controller's score at each δ (✗: does not track there), and
+    the range of δ it tracks (:func:`_delta_range`: the failures inside it marked)."""
     sweep = [c for c in cells if c.scenario == "nominal"]
     out = []
     for arm in _ordered_arms({c.arm for c in sweep}):
@@ -315,30 +457,42 @@ def sweep_table(cells: Sequence[Cell]) -> str:
             continue
         out.append(f"**{arm}**\n")
         out.append("| controller | " + " | ".join(f"{d * 1e3:g} ms" for d in deltas) +
-                   " | largest δ tracked |")
+                   " | δ range tracked |")
         out.append("|---|" + "---:|" * len(deltas) + "---:|")
         for ctrl in _ordered_ctrls({c.controller for c in sweep if c.arm == arm}):
-            row, best = [], None
+            row, tracked, run = [], [], []
             for d in deltas:
                 c = next((x for x in sweep if x.arm == arm and x.controller == ctrl
                           and x.delta == d), None)
                 if c is None:
                     row.append("·")
                     continue
+                run.append(d)
                 mark = "" if c.tracks else " ✗"
                 row.append(("diverged" if c.failed else f"{c.score.mean:.3g}") + mark)
                 if c.tracks:
-                    best = d
-            label = _labelled(ctrl)
-            out.append(f"| {label} | " + " | ".join(row) +
-                       f" | {'none' if best is None else f'{best * 1e3:g} ms'} |")
+                    tracked.append(d)
+            out.append(f"| {_labelled(ctrl)} | " + " | ".join(row) +
+                       f" | {_delta_range(tracked, run)} |")
         out.append("")
     return "\n".join(out)
+
+
+def _delta_range(tracked: list[float], run: list[float]) -> str:
+    """``"2–20 ms"`` (smallest to largest δ tracked), with ``"✗ 10 ms"`` for the δ inside that
+    range that do not track; ``"none"``."""
+    if not tracked:
+        return "none"
+    lo, hi = min(tracked), max(tracked)
+    gaps = [d for d in run if lo < d < hi and d not in tracked]
+    text = f"{lo * 1e3:g} ms" if lo == hi else f"{lo * 1e3:g}–{hi * 1e3:g} ms"
+    return text + (" (✗ " + ", ".join(f"{d * 1e3:g}" for d in gaps) + " ms)" if gaps else "")
 
 
 def leaderboard_markdown(cells: Sequence[Cell], defaults: dict[str, float], *,
                          header: str = "") -> str:
     """The whole leaderboard page (Markdown), the scenario table last."""
+    from nfdi.bench.losses import losses_markdown
     from nfdi.bench.stresses import scenario_table_markdown
 
     parts = ["# nfdi benchmark leaderboard\n", header,
@@ -350,13 +504,20 @@ def leaderboard_markdown(cells: Sequence[Cell], defaults: dict[str, float], *,
              "friction and mujoco scenarios, which no controller knows (there it is the "
              "nominal model, like ct-nominal). *Tracks*: every run "
              f"completed, ≤ {MAX_SATURATION:.0%} saturated steps after 1 s, every joint's "
-             f"RMS ≤ {TRACK_BAND} rad.\n",
+             f"RMS ≤ {TRACK_BAND} rad, a first-second peak speed ≤ {MAX_PEAK_SPEED:g} v̄_l "
+             "on every joint (v̄_l the URDF velocity limit, or max(1, max|q̇_d,l|) rad/s; "
+             "reported, not required, in initial-error) and a torque variation ≤ "
+             f"{MAX_VARIATION_RATIO:g}× ct-exact's in the same cell (the median of the "
+             "controllers completing every run where ct-exact does not); a condition whose "
+             "figure the runs did not record is not checked.\n",
+             "## Where the DNF loses\n", losses_markdown(cells, defaults),
              "## Win / tie / loss of DNF\n",
              "W: DNF's interval entirely below the baseline's; L: entirely above; T: they "
-             "overlap. A diverged cell loses to one that did not diverge. A row `X / X+pred` "
+             "overlap; F: both failed (any run diverged), counted apart from the ties. A "
+             "failed cell loses to one that did not fail. A row `X / X+pred` "
              "(`X / X+obs`) counts the better of the two on each arm, and so does DNF's side "
              "(in encoder: dnf, its default with the velocity estimate, dnf+obs and dnf-raw, "
-             "without it).\n",
+             f"without it). Arms in the suite's order, at most {ARMS_PER_TABLE} per table.\n",
              win_tie_loss(cells, defaults), "## Rankings\n", ranked_tables(cells, defaults),
              "## Scenarios\n", scenario_table_markdown() + "\n"]
     sweep = sweep_table(cells)

@@ -5,15 +5,15 @@
 per arm × scenario, the error and torque norms over time of each controller's median run,
 as PNGs embedded in the page), and optionally links to offline 3-D snapshots in
 ``snapshots/`` (each at most :data:`SNAPSHOT_MB` MB; one that does not fit is listed, not
-written). The page stays within a few MB: 200 points per trace,
-70 dpi figures.
+written). The page has a contents list, a methods section
+(:mod:`nfdi.bench.report_methods`), W/T/L cells coloured, the figures of
+:mod:`nfdi.bench.report_figures` in the one figure style, and stays within a few MB (200
+points per trace).
 """
 
 from __future__ import annotations
 
-import base64
 import html
-import io
 import re
 from collections.abc import Sequence
 from pathlib import Path
@@ -54,13 +54,20 @@ def write_outputs(records: Sequence[dict[str, Any]], out: str | Path, *, header:
     (out / "leaderboard.tex").write_text(leaderboard_tex(cells, defaults))
     paths["leaderboard.md"], paths["leaderboard.tex"] = out / "leaderboard.md", \
         out / "leaderboard.tex"
-    body = markdown_to_html(md)
+    from nfdi.bench.report_methods import methods_markdown
+
+    anchor = _Anchors()
+    body = markdown_to_html(_with_methods(md, methods_markdown()), anchor)
     if snapshots:
         links = write_snapshots(records, out)
         if links:
             body += _snapshot_list(links)
     if figures:
-        body += _figures_html(records, cells, defaults)
+        from nfdi.bench.report_figures import pareto_html
+
+        body += pareto_html(cells, defaults, anchor)
+        body += _figures_html(records, cells, defaults, anchor)
+    body = body.replace("</h1>", "</h1>\n" + _contents(body), 1)
     (out / "report.html").write_text(_page(body))
     paths["report.html"] = out / "report.html"
     return paths
@@ -145,48 +152,75 @@ def median_run(records: Sequence[dict[str, Any]], cell: Cell) -> dict[str, Any] 
 
 
 def _figures_html(records: Sequence[dict[str, Any]], cells: Sequence[Cell],
-                  defaults: dict[str, float]) -> str:
-    import matplotlib
+                  defaults: dict[str, float], anchor: Any) -> str:
+    """The over-time figures of every (arm, scenario) whose median runs kept a trace."""
+    from nfdi.bench.leaderboard import _ordered, _ordered_arms, _ordered_ctrls
+    from nfdi.bench.report_figures import time_figures_html
 
-    matplotlib.use("Agg")
-    parts = ["<h2>Error and torque over time (median run of each controller)</h2>"]
-    keys = sorted({(c.arm, c.scenario) for c in cells
-                   if abs(c.delta - defaults.get(c.arm, c.delta)) < 1e-12})
-    for arm, scen in keys:
-        group = [c for c in cells if c.arm == arm and c.scenario == scen
-                 and abs(c.delta - defaults.get(arm, c.delta)) < 1e-12]
-        runs = [(c, median_run(records, c)) for c in group]
-        runs = [(c, r) for c, r in runs if r is not None and r.get("trace")]
-        if not runs:
-            continue
-        parts.append(f"<h3>{html.escape(arm)} — {html.escape(scen)}</h3>")
-        parts.append(f'<img alt="{html.escape(arm)} {html.escape(scen)}" '
-                     f'src="data:image/png;base64,{_figure_png(runs)}">')
-    return "\n".join(parts)
-
-
-def _figure_png(runs: list[tuple[Cell, dict[str, Any]]]) -> str:
-    import matplotlib.pyplot as plt
-
-    fig, (ax_e, ax_u) = plt.subplots(1, 2, figsize=(10, 3.2), dpi=70)
-    for cell, rec in runs:
-        tr = rec["trace"]
-        ax_e.semilogy(tr["t"], [max(v, 1e-9) for v in tr["e_norm"]], label=cell.label(), lw=1)
-        ax_u.plot(tr["t"], tr["u_norm"], lw=1)
-    ax_e.set(xlabel="t [s]", ylabel="‖e‖ [rad]")
-    ax_u.set(xlabel="t [s]", ylabel="‖τ‖ [N·m]")
-    ax_e.legend(fontsize=6, ncol=2)
-    fig.tight_layout()
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png")
-    plt.close(fig)
-    return base64.b64encode(buf.getvalue()).decode("ascii")
+    chosen = [c for c in cells if abs(c.delta - defaults.get(c.arm, c.delta)) < 1e-12]
+    blocks = []
+    for scen in _ordered({c.scenario for c in chosen}):
+        for arm in _ordered_arms({c.arm for c in chosen if c.scenario == scen}):
+            group = {c.controller: c for c in chosen if c.arm == arm and c.scenario == scen}
+            runs = [(group[k], median_run(records, group[k])) for k in _ordered_ctrls(set(group))]
+            runs = [(c, r) for c, r in runs if r is not None and r.get("trace")]
+            if runs:
+                blocks.append((arm, scen, runs))
+    if not blocks:
+        return ("<p>No over-time figures: these runs kept no trace (a report rebuilt from "
+                "runs.csv; the per-run records in OUT/runs have them).</p>")
+    return time_figures_html(blocks, anchor)
 
 
-def markdown_to_html(text: str) -> str:
-    """The leaderboard's Markdown subset (headings, paragraphs, tables, **bold**) as HTML."""
+class _Anchors:
+    """Unique HTML ids from heading texts, remembered for the contents list."""
+
+    def __init__(self) -> None:
+        self.used: set[str] = set()
+
+    def __call__(self, text: str) -> str:
+        base = re.sub(r"[^a-z0-9]+", "-", text.lower()).strip("-") or "s"
+        name, k = base, 2
+        while name in self.used:
+            name, k = f"{base}-{k}", k + 1
+        self.used.add(name)
+        return name
+
+
+def _with_methods(md: str, methods: str) -> str:
+    """The leaderboard's Markdown with the methods section before its "Where the DNF loses"
+    (or at its end)."""
+    mark = "## Where the DNF loses"
+    return md.replace(mark, methods + "\n" + mark, 1) if mark in md else md + "\n" + methods
+
+
+def _contents(body: str) -> str:
+    """A contents list of the page's h2 (and, nested, h3) headings."""
+    items, open_sub = [], False
+    for level, ident, text in re.findall(r'<h([23]) id="([^"]+)">(.*?)</h\1>', body):
+        if level == "2":
+            if open_sub:
+                items.append("</ul></li>")
+                open_sub = False
+            items.append(f'<li><a href="#{ident}">{text}</a>')
+            items.append("<ul class='sub'>")
+            open_sub = True
+        else:
+            items.append(f'<li><a href="#{ident}">{text}</a></li>')
+    if open_sub:
+        items.append("</ul></li>")
+    html_items = "".join(items).replace("<ul class='sub'></ul>", "")
+    return f'<nav class="toc"><h2>Contents</h2><ul>{html_items}</ul></nav>'
+
+
+def markdown_to_html(text: str, anchor: Any = None) -> str:
+    """The leaderboard's Markdown subset (headings with ids, paragraphs, bullets, tables,
+    **bold**, *italic*, `code`) as HTML; a table cell reading W, T, L or F gets the class
+    ``wtl-W`` … (coloured by the page's style)."""
+    anchor = anchor or _Anchors()
     out: list[str] = []
     table: list[list[str]] = []
+    bullets: list[str] = []
     for line in [*text.splitlines(), ""]:
         if line.startswith("|"):
             cells = [c.strip() for c in line.strip().strip("|").split("|")]
@@ -196,31 +230,59 @@ def markdown_to_html(text: str) -> str:
         if table:
             out.append(_table_html(table))
             table = []
+        if line.startswith("- "):
+            bullets.append(f"<li>{_inline(line[2:])}</li>")
+            continue
+        if bullets:
+            out.append("<ul>" + "".join(bullets) + "</ul>")
+            bullets = []
         if line.startswith("#"):
             level = len(line) - len(line.lstrip("#"))
-            out.append(f"<h{level}>{_inline(line[level:].strip())}</h{level}>")
+            title = line[level:].strip()
+            out.append(f'<h{level} id="{anchor(title)}">{_inline(title)}</h{level}>')
         elif line.strip():
             out.append(f"<p>{_inline(line)}</p>")
     return "\n".join(out)
 
 
+_WTL = {"W", "T", "L", "F"}
+
+
 def _table_html(rows: list[list[str]]) -> str:
     head = "".join(f"<th>{_inline(c)}</th>" for c in rows[0])
-    body = "".join("<tr>" + "".join(f"<td>{_inline(c)}</td>" for c in r) + "</tr>"
-                   for r in rows[1:])
-    return f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
+    body = "".join("<tr>" + "".join(_td(c) for c in r) + "</tr>" for r in rows[1:])
+    return (f"<div class='scroll'><table><thead><tr>{head}</tr></thead><tbody>{body}"
+            "</tbody></table></div>")
+
+
+def _td(cell: str) -> str:
+    return f"<td class='wtl-{cell}'>{cell}</td>" if cell in _WTL else f"<td>{_inline(cell)}</td>"
 
 
 def _inline(text: str) -> str:
     text = html.escape(text)
+    text = re.sub(r"`(.+?)`", r"<code>\1</code>", text)
     text = re.sub(r"\*\*(.+?)\*\*", r"<b>\1</b>", text)
     return re.sub(r"\*(.+?)\*", r"<i>\1</i>", text)
 
 
+#: The page's style: W green, L red, T grey, F (both failed) amber; tables scroll inside.
+PAGE_STYLE = (
+    "body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;"
+    "line-height:1.4}"
+    "table{border-collapse:collapse;margin:0.5em 0 1.5em}"
+    "div.scroll{overflow-x:auto;max-width:100%}"
+    "td,th{border:1px solid #ccc;padding:2px 6px;font-size:0.85em}"
+    "th{background:#f0f0f0}img{max-width:100%}"
+    "td.wtl-W{background:#c7e9c0;text-align:center}"
+    "td.wtl-L{background:#fcbba1;text-align:center;font-weight:bold}"
+    "td.wtl-T{background:#eeeeee;text-align:center}"
+    "td.wtl-F{background:#fee391;text-align:center}"
+    "nav.toc{border:1px solid #ddd;padding:0.5em 1em;font-size:0.9em;columns:2}"
+    "nav.toc ul.sub{font-size:0.9em}code{background:#f4f4f4;padding:0 2px}"
+)
+
+
 def _page(body: str) -> str:
-    style = ("body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em}"
-             "table{border-collapse:collapse;margin:0.5em 0 1.5em}"
-             "td,th{border:1px solid #ccc;padding:2px 6px;font-size:0.85em}"
-             "th{background:#f0f0f0}img{max-width:100%}")
     return (f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>nfdi benchmark</title>"
-            f"<style>{style}</style></head><body>\n{body}\n</body></html>\n")
+            f"<style>{PAGE_STYLE}</style></head><body>\n{body}\n</body></html>\n")

@@ -24,8 +24,8 @@ import numpy as np
 from nfdi.bench.stresses import LEGACY_SCENARIOS, canonical_scenario
 from nfdi.bench.suite import BenchSpec, suite_robot
 
-__all__ = ["SETTLE", "SETTLING_BAND", "TRACE_POINTS", "bench_record", "load_records",
-           "prepare_models", "run_bench", "run_metrics"]
+__all__ = ["SETTLE", "SETTLING_BAND", "TRACE_POINTS", "bench_record", "effort_metrics",
+           "load_records", "prepare_models", "run_bench", "run_metrics"]
 
 #: Metrics skip the first second (the initial 0.1 rad error).
 SETTLE = 1.0
@@ -49,6 +49,7 @@ def run_metrics(result: Any, record: dict[str, Any] | None = None) -> dict[str, 
         return out
     rms = np.sqrt(np.mean(e[:-1][after] ** 2, axis=0))
     out["metrics"] = _joint_metrics(t, e, u, result.saturated, after, rms)
+    out["metrics"].update(effort_metrics(result, (record or {}).get("arm")))
     out["score"] = float(np.mean(rms)) if np.all(np.isfinite(rms)) else None
     idx = np.unique(np.linspace(0, len(tk) - 1, min(TRACE_POINTS, len(tk))).astype(int))
     out["trace"] = {"t": tk[idx].round(4).tolist(),
@@ -75,6 +76,44 @@ def _joint_metrics(t: np.ndarray, e: np.ndarray, u: np.ndarray, saturated: np.nd
         "chattering": (np.mean(np.abs(np.diff(ua, axis=0)), axis=0).tolist()
                        if ua.shape[0] > 1 else None),
     }
+
+
+def effort_metrics(result: Any, arm: str | None) -> dict[str, Any]:
+    """Effort and start-up figures of a run, from its Result (per joint unless said):
+
+    - ``torque_variation``: Σ|u(k+1) − u(k)| after the first second per second, ÷ τ_max,l
+      (1/s; τ_max the suite's effort limits of ``arm``,
+      :func:`~nfdi.bench.stresses.effort_limit_of`);
+    - ``sign_flips``: sign changes of Δu(k) = u(k+1) − u(k) after the first second, per second;
+    - ``peak_speed``: max |q̇_l| over the first second ÷ v̄_l (v̄_l the URDF velocity limit, or
+      max(1, max_t |q̇_d,l|) rad/s where none, as :func:`nfdi.sim.divergence.speed_bounds`);
+    - ``saturation_first``: the share of the first second's steps that saturated (a number).
+
+    ``arm`` None (a run outside the suite): τ_max and v̄ from none, those figures are None.
+    """
+    t, u = result.t[:-1], result.u
+    after, first = t >= SETTLE - 1e-9, t < SETTLE - 1e-9
+    span = max(float(result.t[-1]) - SETTLE, 1e-12)
+    du = np.diff(u[after], axis=0)
+    sign = np.sign(du)
+    flips = [int(np.count_nonzero(np.diff(s[s != 0]))) for s in sign.T]
+    out: dict[str, Any] = {"sign_flips": [f / span for f in flips],
+                           "saturation_first": (float(np.mean(result.saturated[first]))
+                                                if first.any() else None),
+                           "torque_variation": None, "peak_speed": None}
+    if arm is None:
+        return out
+    from nfdi.bench.stresses import effort_limit_of
+    from nfdi.bench.suite import suite_robot
+
+    robot = suite_robot(arm)
+    tau_max = effort_limit_of(arm, robot)
+    out["torque_variation"] = (np.sum(np.abs(du), axis=0) / span / tau_max).tolist()
+    vmax = np.where(np.isfinite(robot.velocity_limit), robot.velocity_limit,
+                    np.maximum(1.0, np.max(np.abs(result.qd_d), axis=0)))
+    if first.any():
+        out["peak_speed"] = (np.max(np.abs(result.qd[:-1][first]), axis=0) / vmax).tolist()
+    return out
 
 
 def bench_record(record: dict[str, Any]) -> dict[str, Any]:

@@ -77,7 +77,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--snapshots", action="store_true",
                    help="also write 3-D snapshots (DNF and the best baseline per arm)")
     p.add_argument("--report-only", action="store_true",
-                   help="only rebuild the outputs from the runs already in OUT/runs")
+                   help="only rebuild the outputs from the runs already in OUT/runs (or, "
+                   "where there are none, from OUT/runs.csv[.gz]: tables without the "
+                   "over-time figures)")
     p.set_defaults(func=run)
 
 
@@ -101,6 +103,8 @@ def run(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     if args.report_only:
         records = bench.load_records(specs, out)
+        if not records:
+            records = _records_from_csv(out)
     else:
         records = bench.run_bench(specs, out, workers=args.workers, executor=_executor(args),
                                   resume=not args.no_resume)
@@ -129,6 +133,18 @@ def run(args: argparse.Namespace) -> int:
     print(f"nfdi bench: {len(records)}/{len(specs)} runs in {out}/ ({wall:.0f} s); "
           f"{failed} errors; leaderboard: {paths['leaderboard.md']}", file=sys.stderr)
     return 1 if failed else 0
+
+
+def _records_from_csv(out: Path) -> list[dict[str, Any]]:
+    """A committed suite's records from OUT/runs.csv(.gz) when OUT/runs has none (the tables,
+    without the over-time figures: runs.csv keeps no trace)."""
+    from nfdi.bench.runs_csv import read_runs_csv, runs_csv_of
+
+    path = runs_csv_of(out)
+    if path is None:
+        return []
+    print(f"nfdi bench: no runs in {out}/runs; rebuilding from {path}", file=sys.stderr)
+    return read_runs_csv(path)
 
 
 def _header(records: list[dict[str, Any]], planned: int, wall: float,

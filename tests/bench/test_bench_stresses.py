@@ -99,10 +99,10 @@ def test_win_tie_loss_counts_the_better_of_x_and_its_variant():
              _cell("latency-5ms", "slotine-li", [2.0, 2.1, 2.2]),
              _cell("latency-5ms", "slotine-li+pred", [2.5, 2.6, 2.7], failed=1)]
     text = win_tie_loss(cells, {"ur5": 0.005})
-    assert "| slotine-li / slotine-li+pred | W | 1/0/0 |" in text
+    assert "| slotine-li / slotine-li+pred | W | 1/0/0/0 |" in text
     assert "dnf+pred |" not in text  # no row of its own
     worse = [c for c in cells if c.controller != "dnf+pred"]
-    assert "| slotine-li / slotine-li+pred | L | 0/0/1 |" in win_tie_loss(worse, {"ur5": 0.005})
+    assert "| slotine-li / slotine-li+pred | L | 0/0/1/0 |" in win_tie_loss(worse, {"ur5": 0.005})
 
 
 def test_encoder_counts_the_better_of_dnf_and_dnf_raw():
@@ -115,7 +115,7 @@ def test_encoder_counts_the_better_of_dnf_and_dnf_raw():
              _cell("encoder", "dnf-raw", [1.0, 1.1, 1.2]),
              _cell("encoder", "slotine-li", [2.0, 2.1, 2.2])]
     text = win_tie_loss(cells, {"ur5": 0.005})
-    assert "DNF: the better of dnf, dnf-raw" in text and "| slotine-li | W | 1/0/0 |" in text
+    assert "DNF: the better of dnf, dnf-raw" in text and "| slotine-li | W | 1/0/0/0 |" in text
 
 
 def test_old_delay_folders_still_report(tmp_path):

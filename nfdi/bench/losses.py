@@ -1,0 +1,49 @@
+"""Where the DNF loses, said from the data: the paragraph the leaderboard and report.html put
+before the W/T/L tables (:func:`nfdi.bench.leaderboard.wtl_outcomes`)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from nfdi.bench.leaderboard import Cell, _ordered_arms, is_oracle, wtl_outcomes
+
+__all__ = ["losses_markdown"]
+
+
+def losses_markdown(cells: Sequence[Cell], defaults: dict[str, float]) -> str:
+    """Per scenario, a bullet naming each arm where the DNF loses and to which baselines
+    (oracles marked), the non-oracle losses counted, and the cells where both failed."""
+    table = wtl_outcomes(cells, defaults)
+    lines, total, honest = [], 0, 0
+    for scen, rows in table.items():
+        lost: dict[str, list[str]] = {}
+        failed: dict[str, list[str]] = {}
+        for name, row in rows.items():
+            for arm, (res, _dnf, _rival) in row.items():
+                if res == "loss":
+                    lost.setdefault(arm, []).append(name)
+                elif res == "both failed":
+                    failed.setdefault(arm, []).append(name)
+        n_lost = sum(len(v) for v in lost.values())
+        n_plain = sum(not _all_oracles(n) for v in lost.values() for n in v)
+        total, honest = total + n_lost, honest + n_plain
+        if not lost and not failed:
+            lines.append(f"- **{scen}**: no loss.")
+            continue
+        parts = [f"on **{arm}** to {', '.join(lost[arm])}" for arm in _ordered_arms(set(lost))]
+        text = f"- **{scen}**: {n_lost} losses ({n_plain} to non-oracles)"
+        text += (": " + "; ".join(parts)) if parts else ""
+        if failed:
+            text += ". Both failed: " + "; ".join(
+                f"{arm} with {len(failed[arm])} baseline{'s' if len(failed[arm]) > 1 else ''}"
+                for arm in _ordered_arms(set(failed)))
+        lines.append(text + ".")
+    head = (f"Over every scenario the DNF loses {total} arm × baseline comparisons, {honest} "
+            "of them to a baseline that does not know the plant's model (W/T/L tables below; "
+            "a loss is the DNF's interval entirely above the baseline's, or the DNF failing "
+            "where the baseline did not).\n")
+    return head + "\n" + "\n".join(lines) + "\n"
+
+
+def _all_oracles(label: str) -> bool:
+    return all(is_oracle(part.replace(" (oracle)", "").strip()) for part in label.split(" / "))

@@ -141,6 +141,16 @@ class Cell:
             checks.append(self.speed_ok)
         return self.tracks_error and all(c is not False for c in checks)
 
+    @property
+    def untracked_mark(self) -> str:
+        """``""`` when the cell tracks; else ``" ✗"`` (error, saturation or a failed run),
+        ``" ✗TV"`` (the torque variation) or ``" ✗q̇"`` (the first-second peak speed)."""
+        if self.tracks:
+            return ""
+        if not self.tracks_error:
+            return " ✗"
+        return " ✗TV" if self.variation_ok is False else " ✗q̇"
+
     def label(self) -> str:
         """The controller's name, with "(oracle)" for the exact-model ones."""
         return _labelled(self.controller)
@@ -325,8 +335,14 @@ RANKING_KEY = ("*worst*: the worst joint's RMS after 1 s; *max e*: max |e| after
                "*TV*: torque total variation per second ÷ τ_max (1/s, worst joint, mean over "
                "runs; ✗ above 3× the cell's reference); *flips*: Δu sign changes per second; "
                "*q̇/v̄*: first-second peak |q̇_l| / v̄_l (✗ above 1.5); *sat₁*: first-second "
-               "saturated share; *settle*: time |e| stays ≤ 0.02 rad from (s); n/r: not "
-               "recorded by these runs (appears on the next re-run).\n")
+               "saturated share; *settle*: time |e| stays ≤ 0.02 rad from (s); *tracks* "
+               "no TV / no q̇: the error tracks, the variation / peak speed does not; n/r: "
+               "not recorded by these runs (appears on the next re-run).\n")
+
+
+def _tracks_text(c: Cell) -> str:
+    """``yes``, ``no``, or ``no TV`` / ``no q̇`` (the error tracks, that condition does not)."""
+    return "yes" if c.tracks else ("no " + c.untracked_mark[2:]).strip()
 
 
 def ranked_tables(cells: Sequence[Cell], defaults: dict[str, float]) -> str:
@@ -350,7 +366,7 @@ def ranked_tables(cells: Sequence[Cell], defaults: dict[str, float]) -> str:
                            f"{_fig(c.sign_flips, '{:.3g}')} | "
                            f"{_flag(c.speed_ok, _fig(c.peak_speed))} | "
                            f"{_fig(c.saturation_first, '{:.0%}')} | "
-                           f"{_fig(c.settling, '{:.3g}')} | {'yes' if c.tracks else 'no'} |")
+                           f"{_fig(c.settling, '{:.3g}')} | {_tracks_text(c)} |")
             out.append("")
     return "\n".join(out)
 
@@ -468,8 +484,8 @@ def sweep_table(cells: Sequence[Cell]) -> str:
                     row.append("·")
                     continue
                 run.append(d)
-                mark = "" if c.tracks else " ✗"
-                row.append(("diverged" if c.failed else f"{c.score.mean:.3g}") + mark)
+                row.append(("diverged" if c.failed else f"{c.score.mean:.3g}") +
+                           c.untracked_mark)
                 if c.tracks:
                     tracked.append(d)
             out.append(f"| {_labelled(ctrl)} | " + " | ".join(row) +
@@ -523,7 +539,10 @@ def leaderboard_markdown(cells: Sequence[Cell], defaults: dict[str, float], *,
     sweep = sweep_table(cells)
     if sweep:
         parts += ["## Sampling-period sweep (nominal scenario, gains re-derived at each δ)\n",
-                  "✗: does not track at that δ.\n", sweep]
+                  "✗: does not track at that δ (error, saturation or a failed run); ✗TV: "
+                  f"tracks the error but spends more than {MAX_VARIATION_RATIO:g}× the cell's "
+                  "reference torque variation; ✗q̇: its first-second peak speed exceeds "
+                  f"{MAX_PEAK_SPEED:g} v̄.\n", sweep]
     return "\n".join(p for p in parts if p) + "\n"
 
 

@@ -109,7 +109,10 @@ def run(args: argparse.Namespace) -> int:
         records = bench.run_bench(specs, out, workers=args.workers, executor=_executor(args),
                                   resume=not args.no_resume)
     wall = time.perf_counter() - t0
-    header = _header(records, len(specs), wall, args)
+    from_csv = args.report_only and any("trace" not in r for r in records) and \
+        not (out / "runs").is_dir()
+    header = _csv_header(records, out) if from_csv else _header(records, len(specs), wall,
+                                                                 args)
     errors = [r for r in records if r.get("status") == "error"]
     if errors:
         header += (f"\n{len(errors)} runs errored (left out of the tables): "
@@ -145,6 +148,28 @@ def _records_from_csv(out: Path) -> list[dict[str, Any]]:
         return []
     print(f"nfdi bench: no runs in {out}/runs; rebuilding from {path}", file=sys.stderr)
     return read_runs_csv(path)
+
+
+def _csv_header(records: list[dict[str, Any]], out: Path) -> str:
+    """The header of tables rebuilt from OUT/runs.csv(.gz): what they come from (the suite's
+    own command, wall time and commit are not in runs.csv: OUT/README.md says them)."""
+    work = sum(r.get("wall_time") or 0.0 for r in records)
+    per_run = work / max(len(records), 1)
+    return (f"Tables rebuilt from this folder's runs.csv.gz ({len(records)} runs; sum of "
+            f"per-run wall times {work:.0f} s, {per_run:.2f} s per run per worker) by `nfdi "
+            "bench --report-only`; the suite's command, wall time and commit are in the "
+            "folder's README.md." + _run_line(out / "leaderboard.md") + "\n")
+
+
+def _run_line(previous: Path) -> str:
+    """The "Runs: …" line of the suite's own leaderboard.md, quoted (or nothing)."""
+    import re
+
+    try:
+        found = re.search(r"(?m)(Runs: \d+ of .*)$", previous.read_text())
+    except OSError:
+        return ""
+    return " The suite's own record: " + found.group(1) if found else ""
 
 
 def _header(records: list[dict[str, Any]], planned: int, wall: float,

@@ -58,6 +58,7 @@ def test_tracks_needs_the_speed_and_the_variation_conditions():
     assert cells["pd-g"].tracks and not cells["dnf"].tracks  # 0.05 > 3 × 0.01
     assert cells["dnf"].tracks_error and cells["dnf"].variation_ok is False
     assert not cells["slotine-li"].tracks and cells["slotine-li"].speed_ok is False
+    assert (cells["dnf"].untracked_mark, cells["slotine-li"].untracked_mark) == (" ✗TV", " ✗q̇")
     raw = {c.controller: c for c in cells_of(
         [_run("slotine-li", 0.001, scenario="initial-error", peak=2.0),
          _run("ct-exact", 0.001, scenario="initial-error", status="diverged"),

@@ -345,28 +345,43 @@ def _tracks_text(c: Cell) -> str:
     return "yes" if c.tracks else ("no " + c.untracked_mark[2:]).strip()
 
 
+#: The ranking table's columns: (header, alignment, the cell's text, the figure it shows —
+#: a column whose figure no cell of the leaderboard recorded is left out, said in the key).
+_RANK_COLUMNS: tuple[tuple[str, str, Any, str | None], ...] = (
+    ("controller", "---", lambda c: c.label(), None),
+    ("score [rad] (95 % CI)", "---", lambda c: c.score_text(), None),
+    ("worst", "---:", lambda c: _fig(c.worst_joint_rms), None),
+    ("max e", "---:", lambda c: _fig(c.max_error), "max_error"),
+    ("TV", "---:", lambda c: _flag(c.variation_ok, _fig(c.torque_variation)),
+     "torque_variation"),
+    ("flips", "---:", lambda c: _fig(c.sign_flips, "{:.3g}"), "sign_flips"),
+    ("q̇/v̄", "---:", lambda c: _flag(c.speed_ok, _fig(c.peak_speed)), "peak_speed"),
+    ("sat₁", "---:", lambda c: _fig(c.saturation_first, "{:.0%}"), "saturation_first"),
+    ("settle", "---:", lambda c: _fig(c.settling, "{:.3g}"), "settling"),
+    ("tracks", ":-:", _tracks_text, None),
+)
+
+
 def ranked_tables(cells: Sequence[Cell], defaults: dict[str, float]) -> str:
     """Per scenario and arm: the controllers ranked by score, with their intervals and the
-    figures beside the score (:data:`RANKING_KEY`)."""
-    out: list[str] = [RANKING_KEY]
+    figures beside the score (:data:`RANKING_KEY`); a figure no cell recorded has no column."""
     chosen = _default_cells(cells, defaults)
+    cols = [col for col in _RANK_COLUMNS
+            if col[3] is None or any(getattr(c, col[3]) is not None for c in chosen)]
+    missing = [col[0] for col in _RANK_COLUMNS if col not in cols]
+    out: list[str] = [RANKING_KEY]
+    if missing:
+        out.append(f"Not recorded by these runs, so not shown: {', '.join(missing)}.\n")
     for scen in _ordered({c.scenario for c in chosen}):
         out.append(f"### {scen}\n")
         for arm in _ordered_arms({c.arm for c in chosen if c.scenario == scen}):
             group = sorted((c for c in chosen if c.scenario == scen and c.arm == arm),
                            key=_rank_key)
             out.append(f"**{arm}** (δ = {defaults.get(arm, group[0].delta) * 1e3:g} ms)\n")
-            out.append("| # | controller | score [rad] (95 % CI) | worst | max e | TV | flips | "
-                       "q̇/v̄ | sat₁ | settle | tracks |\n"
-                       "|---:|---|---|---:|---:|---:|---:|---:|---:|---:|:-:|")
+            out.append("| # | " + " | ".join(col[0] for col in cols) + " |\n|---:|" +
+                       "|".join(col[1] for col in cols) + "|")
             for i, c in enumerate(group, 1):
-                out.append(f"| {i} | {c.label()} | {c.score_text()} | "
-                           f"{_fig(c.worst_joint_rms)} | {_fig(c.max_error)} | "
-                           f"{_flag(c.variation_ok, _fig(c.torque_variation))} | "
-                           f"{_fig(c.sign_flips, '{:.3g}')} | "
-                           f"{_flag(c.speed_ok, _fig(c.peak_speed))} | "
-                           f"{_fig(c.saturation_first, '{:.0%}')} | "
-                           f"{_fig(c.settling, '{:.3g}')} | {_tracks_text(c)} |")
+                out.append(f"| {i} | " + " | ".join(col[2](c) for col in cols) + " |")
             out.append("")
     return "\n".join(out)
 

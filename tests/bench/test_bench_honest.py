@@ -75,6 +75,10 @@ def test_cells_without_the_new_figures_are_not_checked_on_them():
         rec["metrics"].pop(k)
     (cell,) = cells_of([rec])
     assert cell.peak_speed is None and cell.sign_flips is None and cell.tracks
+    from nfdi.bench.leaderboard import ranked_tables
+
+    text = ranked_tables([cell], {"ur5": 0.005})
+    assert "not shown: TV, flips, q̇/v̄, sat₁." in text and "| TV |" not in text
     rec["metrics"]["chattering"] = [0.01, 0.0]
     (cell,) = cells_of([rec])
     from nfdi.bench.stresses import effort_limit_of

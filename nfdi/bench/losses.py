@@ -5,9 +5,16 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from nfdi.bench.leaderboard import Cell, _ordered_arms, is_oracle, wtl_outcomes
+from nfdi.bench.leaderboard import (
+    MARKS,
+    Cell,
+    _ordered_arms,
+    _rank_key,
+    is_oracle,
+    wtl_outcomes,
+)
 
-__all__ = ["losses_markdown"]
+__all__ = ["best_rival_markdown", "losses_markdown"]
 
 
 def losses_markdown(cells: Sequence[Cell], defaults: dict[str, float]) -> str:
@@ -47,3 +54,28 @@ def losses_markdown(cells: Sequence[Cell], defaults: dict[str, float]) -> str:
 
 def _all_oracles(label: str) -> bool:
     return all(is_oracle(part.replace(" (oracle)", "").strip()) for part in label.split(" / "))
+
+
+def best_rival_markdown(cells: Sequence[Cell], defaults: dict[str, float]) -> str:
+    """Per scenario, one row per arm: the best-ranked baseline that is not an oracle, its
+    score and the DNF's (with intervals), and the DNF's mark against it."""
+    out = []
+    for scen, rows in wtl_outcomes(cells, defaults).items():
+        best: dict[str, tuple[str, Cell, Cell]] = {}
+        for name, row in rows.items():
+            if _all_oracles(name):
+                continue
+            for arm, (res, dnf, rival) in row.items():
+                if arm not in best or _rank_key(rival) < _rank_key(best[arm][2]):
+                    best[arm] = (res, dnf, rival)
+        if not best:
+            continue
+        out.append(f"**{scen}**\n")
+        out.append("| arm | best non-oracle baseline | its score [rad] | DNF's score [rad] | DNF |")
+        out.append("|---|---|---|---|:-:|")
+        for arm in _ordered_arms(set(best)):
+            res, dnf, rival = best[arm]
+            out.append(f"| {arm} | {rival.label()} | {rival.score_text()} | "
+                       f"{dnf.score_text()} | {MARKS[res]} |")
+        out.append("")
+    return "\n".join(out)

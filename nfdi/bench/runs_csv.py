@@ -55,8 +55,11 @@ def read_runs_csv(path: str | Path) -> list[dict[str, Any]]:
 
 
 def _record(row: dict[str, str]) -> dict[str, Any]:
+    from nfdi.bench.stresses import canonical_scenario
+
     rec: dict[str, Any] = {k: row.get(k) for k in ("key", "arm", "scenario", "controller",
                                                    "status")}
+    rec["scenario"] = canonical_scenario(rec["scenario"])  # an earlier suite's name: today's
     rec["seed"] = int(row["seed"]) if row.get("seed") not in (None, "") else None
     for name in _SETTINGS_FLOAT:
         rec[name] = _number(row.get(name))

@@ -104,7 +104,8 @@ def test_both_failed_is_not_a_tie_and_the_losses_are_said():
     assert "2 losses (1 to non-oracles)" in said
     from nfdi.bench.losses import best_rival_markdown
 
-    assert "| ur5 | pd-g | 0.001 | 0.01 [0.01, 0.01] | L |" in best_rival_markdown(cells, {"ur5": 0.005})
+    row = "| ur5 | pd-g | 0.001 | 0.01 [0.01, 0.01] | L |"
+    assert row in best_rival_markdown(cells, {"ur5": 0.005})
 
 
 def test_delta_range_marks_the_failures_inside_it():

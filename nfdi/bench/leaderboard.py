@@ -521,9 +521,10 @@ def _delta_range(tracked: list[float], run: list[float]) -> str:
 
 
 def leaderboard_markdown(cells: Sequence[Cell], defaults: dict[str, float], *,
-                         header: str = "") -> str:
-    """The whole leaderboard page (Markdown), the scenario table last."""
-    from nfdi.bench.losses import best_rival_markdown, losses_markdown
+                         header: str = "", losses: str = "") -> str:
+    """The whole leaderboard page (Markdown), the scenario table last; ``losses``: the
+    "Where the DNF loses" section's text (:func:`nfdi.bench.losses.losses_section`), before
+    the W/T/L tables."""
     from nfdi.bench.stresses import scenario_table_markdown
 
     parts = ["# nfdi benchmark leaderboard\n", header,
@@ -541,10 +542,7 @@ def leaderboard_markdown(cells: Sequence[Cell], defaults: dict[str, float], *,
              f"{MAX_VARIATION_RATIO:g}× ct-exact's in the same cell (the median of the "
              "controllers completing every run where ct-exact does not); a condition whose "
              "figure the runs did not record is not checked.\n",
-             "## Where the DNF loses\n", losses_markdown(cells, defaults),
-             "The best baseline that does not know the plant's model, per arm, against the "
-             "DNF (each side the better of its family's rows):\n",
-             best_rival_markdown(cells, defaults),
+             "## Where the DNF loses\n" if losses else "", losses,
              "## Win / tie / loss of DNF\n",
              "W: DNF's interval entirely below the baseline's; L: entirely above; T: they "
              "overlap; F: both failed (any run diverged), counted apart from the ties. A "

@@ -14,7 +14,7 @@ from nfdi.bench.leaderboard import (
     wtl_outcomes,
 )
 
-__all__ = ["best_rival_markdown", "losses_markdown"]
+__all__ = ["best_rival_markdown", "losses_markdown", "losses_section"]
 
 
 def losses_markdown(cells: Sequence[Cell], defaults: dict[str, float]) -> str:
@@ -79,3 +79,12 @@ def best_rival_markdown(cells: Sequence[Cell], defaults: dict[str, float]) -> st
                        f"{dnf.score_text()} | {MARKS[res]} |")
         out.append("")
     return "\n".join(out)
+
+
+def losses_section(cells: Sequence[Cell], defaults: dict[str, float]) -> str:
+    """The leaderboard's "Where the DNF loses" text: the paragraph, then the best non-oracle
+    baseline per arm (:func:`nfdi.bench.leaderboard.leaderboard_markdown`'s ``losses``)."""
+    return "\n".join([losses_markdown(cells, defaults),
+                      "The best baseline that does not know the plant's model, per arm, "
+                      "against the DNF (each side the better of its family's rows):\n",
+                      best_rival_markdown(cells, defaults)])

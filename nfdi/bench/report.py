@@ -45,7 +45,10 @@ def write_outputs(records: Sequence[dict[str, Any]], out: str | Path, *, header:
     out.mkdir(parents=True, exist_ok=True)
     cells = cells_of(records)
     defaults = {r["arm"]: r["default_delta"] for r in records if "default_delta" in r}
-    md = leaderboard_markdown(cells, defaults, header=header)
+    from nfdi.bench.losses import losses_section
+
+    md = leaderboard_markdown(cells, defaults, header=header,
+                              losses=losses_section(cells, defaults))
     paths = {
         "runs.csv": write_runs_csv(records, out / "runs.csv"),
         "summary.csv": write_summary_csv(cells, out / "summary.csv"),

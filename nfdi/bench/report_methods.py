@@ -27,16 +27,19 @@ def methods_markdown() -> str:
         "reference, m_l the inertia the family's torque is spent on (the row norm of D̂ for "
         "computed torque, discrete computed torque and the DNF; the apparent inertia "
         "1/(D̂(q_c)⁻¹)_ll for PD+g, Slotine–Li and the DNN); each controller's gains from "
-        f"s_c ω (ζ = {gain_rule.ZETA:g}). The paper's two-link arm keeps its hand-tuned "
+        f"s_c ω (ζ = {gain_rule.ZETA:g}) and a second knob per family. On two_link every row "
+        "takes the rule's tuned gains, beside a `dnf-hand` row with the paper's hand-tuned "
         "gains (those of `nfdi reproduce`).\n",
         "### Tuning budget\n",
-        f"One scale s_c per (arm, controller), the same 1-D search for every controller: "
-        f"{len(tuning.CANDIDATES)} candidates ({scales}), a {tuning.TUNING_DURATION:g}-s "
-        f"tuning reference and {len(tuning.TUNING_SEEDS)} prior seeds "
-        f"({', '.join(map(str, tuning.TUNING_SEEDS))}) that the test scenarios do not use; a "
-        f"candidate that diverges from the raw 0.1-rad start (a {tuning.RAW_START_DURATION:g}-s "
-        "run) is not admissible (`nfdi bench --retune`). At other δ the rule re-derives the "
-        "gains from that scale.\n",
+        f"The same search for every controller (`nfdi bench --retune`): "
+        f"{len(tuning.CANDIDATES)} scales s_c ({scales}) × "
+        f"{len(next(iter(tuning.SECOND_VALUES.values())))} values of the family's second "
+        f"knob, each scored on a {tuning.TUNING_DURATION:g}-s tuning reference on a stressed "
+        f"plant with the prior seeds {', '.join(map(str, tuning.SCORE_SEEDS))}; a candidate "
+        "that diverges from the raw 0.1-rad start on any of the prior seeds "
+        f"{', '.join(map(str, tuning.TUNING_SEEDS))} (a {tuning.RAW_START_DURATION:g}-s run) "
+        "is not admissible. None of these seeds is a test seed. At other δ the rule "
+        "re-derives the gains from the tuned values.\n",
         "### What an oracle knows\n",
         f"*Oracle* ({', '.join(sorted(ORACLES))}, and their variants): the plant's exact "
         "rigid-body model at t = 0 — not the payload added at T/2, nor the friction, "

@@ -358,17 +358,26 @@ def _dnn(ctx: BuildContext, **gains: Any) -> Any:
                                  box.upper[n:], name=ctx.name, **gains)
 
 
+def _on_known_robot(ctx: BuildContext, cls_name: str, model: str, velocity_estimate: Any,
+                    latency: Any, latency_model: str | None, **gains: Any) -> Any:
+    """``nfdi.control.baselines.<cls_name>(robot, δ, ...)`` on the robot ``model`` names, behind
+    the predictor and the velocity estimate when asked (:func:`_extended`)."""
+    from nfdi.control import baselines
+
+    robot, label = ctx.known_robot(model)
+    ctrl = getattr(baselines, cls_name)(robot, ctx.delta, name=ctx.name, model_label=label,
+                                        **gains)
+    return _extended(ctx, ctrl, velocity_estimate, latency, latency_model, robot, label)
+
+
 @register_controller("ct", seeded=True, presets=True,
                      law_module="nfdi.control.baselines.computed_torque",
                      gains_of="nfdi.control.baselines:ComputedTorqueController")
 def _ct(ctx: BuildContext, model: str = "perturbed", velocity_estimate: Any = None,
         latency: Any = 0, latency_model: str | None = None, **gains: Any) -> Any:
     """Computed torque (continuous design) on the robot it knows (model=)."""
-    from nfdi.control.baselines import ComputedTorqueController
-
-    robot, label = ctx.known_robot(model)
-    ctrl = ComputedTorqueController(robot, ctx.delta, name=ctx.name, model_label=label, **gains)
-    return _extended(ctx, ctrl, velocity_estimate, latency, latency_model, robot, label)
+    return _on_known_robot(ctx, "ComputedTorqueController", model, velocity_estimate, latency,
+                           latency_model, **gains)
 
 
 @register_controller("dct", seeded=True, presets=True,
@@ -377,12 +386,8 @@ def _ct(ctx: BuildContext, model: str = "perturbed", velocity_estimate: Any = No
 def _dct(ctx: BuildContext, model: str = "perturbed", velocity_estimate: Any = None,
          latency: Any = 0, latency_model: str | None = None, **gains: Any) -> Any:
     """Discrete computed torque, S(k+1) = r S(k), on the robot it knows (model=)."""
-    from nfdi.control.baselines import DiscreteComputedTorqueController
-
-    robot, label = ctx.known_robot(model)
-    ctrl = DiscreteComputedTorqueController(robot, ctx.delta, name=ctx.name, model_label=label,
-                                            **gains)
-    return _extended(ctx, ctrl, velocity_estimate, latency, latency_model, robot, label)
+    return _on_known_robot(ctx, "DiscreteComputedTorqueController", model, velocity_estimate,
+                           latency, latency_model, **gains)
 
 
 @register_controller("pd-g", presets=True, law_module="nfdi.control.baselines.pd",
@@ -415,18 +420,6 @@ def _slotine_li(ctx: BuildContext, model: str = "perturbed", velocity_estimate: 
 
 # ---------------------------------------------------------------- practitioners' baselines
 # (docs/src/theory.md §9.12): each on the perturbed robot unless model= says otherwise
-
-
-def _on_known_robot(ctx: BuildContext, cls_name: str, model: str, velocity_estimate: Any,
-                    latency: Any, latency_model: str | None, **gains: Any) -> Any:
-    """``nfdi.control.baselines.<cls_name>(robot, δ, ...)`` on the robot ``model`` names, behind
-    the predictor and the velocity estimate when asked (:func:`_extended`)."""
-    from nfdi.control import baselines
-
-    robot, label = ctx.known_robot(model)
-    ctrl = getattr(baselines, cls_name)(robot, ctx.delta, name=ctx.name, model_label=label,
-                                        **gains)
-    return _extended(ctx, ctrl, velocity_estimate, latency, latency_model, robot, label)
 
 
 @register_controller("pid-g", seeded=True, presets=True,

@@ -96,4 +96,7 @@ def test_snapshot_renders_and_plays_offline(two_link_run, tmp_path):
                                             "seek")
     assert _coloured_pixels(paused) > 300
     assert _changed(paused, paused_later) < 0.001, "#t= should hold the pose still"
-    assert _changed(paused, early) > MOVED
+    # against the pose #t=0 holds (both paused: no frame timing), not the playing frame `early`,
+    # whose animation time depends on how long the page took to become ready
+    start, _ = _two_screenshots(f"{url}#t=0", tmp_path, "seek-start")
+    assert _changed(paused, start) > MOVED, "#t= should seek: the pose at 0.75 T is the start's"

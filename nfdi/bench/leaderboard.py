@@ -75,8 +75,11 @@ INTERVAL_MIN_RUNS = 3
 #: Controllers that know the plant's exact rigid-body model at t = 0 (oracles in the nominal,
 #: noise and delay scenarios; see leaderboard_markdown for where they are not).
 #: ct-nominal: the nominal model is the plant's in every suite scenario (the payload comes at
-#: T/2), i.e. ct-exact's; the -exact+pred ones predict with the plant's model too.
-ORACLES = frozenset({"ct-exact", "dct-exact", "ct-nominal", "ct-exact+pred", "dct-exact+pred"})
+#: T/2), i.e. ct-exact's; the -exact+pred ones predict with the plant's model too. pd-g
+#: compensates the nominal robot's gravity, the plant's exact gravity in the suite (its
+#: non-oracle counterpart is pid-g, on the perturbed robot).
+ORACLES = frozenset({"ct-exact", "dct-exact", "ct-nominal", "ct-exact+pred", "dct-exact+pred",
+                     "pd-g"})
 _METRICS = ("rms", "rms_last20", "max_error", "settling", "torque_rms", "torque_peak",
             "chattering", "torque_variation", "sign_flips", "peak_speed")
 

@@ -42,7 +42,8 @@ def methods_markdown() -> str:
         "re-derives the gains from the tuned values.\n",
         "### What an oracle knows\n",
         f"*Oracle* ({', '.join(sorted(ORACLES))}, and their variants): the plant's exact "
-        "rigid-body model at t = 0 — not the payload added at T/2, nor the friction, "
+        "rigid-body model at t = 0 (pd-g: its exact gravity) — not the payload added at T/2, "
+        "nor the friction, "
         "armature and damping of the friction and mujoco scenarios, which no controller "
         "knows. Every other controller sees its nominal or perturbed model and its priors.\n",
         "### Score and figures\n",

@@ -91,20 +91,20 @@ def test_cells_without_the_new_figures_are_not_checked_on_them():
 def test_both_failed_is_not_a_tie_and_the_losses_are_said():
     """F (both failed) is counted apart from T; the paragraph names the arm and the rival."""
     fail = Cell("ur5", "nominal", 0.005, "dnf", 2, 2, summarize([]), None, None, (1.0, 2.0))
-    other = Cell("ur5", "nominal", 0.005, "pd-g", 1, 1, summarize([]), None, None, (1.0,))
+    other = Cell("ur5", "nominal", 0.005, "pid-g", 1, 1, summarize([]), None, None, (1.0,))
     assert outcome(fail, other) == "both failed"
     recs = [_run("dnf", 0.01, seed=s) for s in range(3)] + \
-        [_run("pd-g", 0.001), _run("slotine-li", 0.0, status="diverged")]
+        [_run("pid-g", 0.001), _run("slotine-li", 0.0, status="diverged")]
     recs += [_run("ct-exact", 0.0001)]
     cells = cells_of(recs)
     text = win_tie_loss(cells, {"ur5": 0.005})
-    assert "| pd-g | L | 0/0/1/0 |" in text and "| slotine-li | W | 1/0/0/0 |" in text
+    assert "| pid-g | L | 0/0/1/0 |" in text and "| slotine-li | W | 1/0/0/0 |" in text
     said = losses_markdown(cells, {"ur5": 0.005})
-    assert "on **ur5** to ct-exact (oracle), pd-g" in said
+    assert "on **ur5** to ct-exact (oracle), pid-g" in said
     assert "2 losses (1 to non-oracles)" in said
     from nfdi.bench.losses import best_rival_markdown
 
-    row = "| ur5 | pd-g | 0.001 | 0.01 [0.01, 0.01] | L |"
+    row = "| ur5 | pid-g | 0.001 | 0.01 [0.01, 0.01] | L |"
     assert row in best_rival_markdown(cells, {"ur5": 0.005})
 
 

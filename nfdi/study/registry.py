@@ -485,11 +485,19 @@ def stable_observer_bandwidth(ctx: BuildContext, robot: Any, omega_q: Any) -> tu
 
 @register_controller("tdc", presets=True, law_module="nfdi.control.baselines.time_delay",
                      gains_of="nfdi.control.baselines:TimeDelayController")
-def _tdc(ctx: BuildContext, **gains: Any) -> Any:
-    """Time-delay control: u(k−1) + M̄ (a_cmd − last q̈), no model (M̄ a gain of the rule)."""
-    from nfdi.control.baselines import TimeDelayController
+def _tdc(ctx: BuildContext, lowpass: Any = "rule", **gains: Any) -> Any:
+    """Time-delay control: M̄ a_cmd + low-passed u(k−1) − M̄ q̈(k−1), no model (M̄ a gain)
 
-    return TimeDelayController(ctx.arm.robot.n, ctx.delta, name=ctx.name, **gains)
+    ``lowpass="rule"``: ω_f = min(2 sqrt(K_p), 0.5/δ)
+    (:func:`~nfdi.control.baselines.time_delay.lowpass_bandwidth`); None or 0: unfiltered.
+    """
+    from nfdi.control.baselines import TimeDelayController
+    from nfdi.control.baselines.time_delay import DEFAULT_KP, lowpass_bandwidth
+
+    if isinstance(lowpass, str) and lowpass == "rule":
+        lowpass = lowpass_bandwidth(gains.get("kp", DEFAULT_KP), ctx.delta)
+    return TimeDelayController(ctx.arm.robot.n, ctx.delta, name=ctx.name, lowpass=lowpass,
+                               **gains)
 
 
 @register_controller("smc", seeded=True, presets=True,

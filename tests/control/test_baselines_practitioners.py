@@ -23,7 +23,8 @@ from nfdi.control.baselines import (
 )
 from nfdi.control.baselines.disturbance_observer import observer_radius
 from nfdi.control.baselines.integral import ClampedIntegral
-from nfdi.errors import ConfigError
+from nfdi.control.baselines.time_delay import lowpass_bandwidth
+from nfdi.errors import ConfigError, ShapeError
 from nfdi.sim import Disturbance, Scenario, SinusoidReference, simulate
 
 DELTA, STEPS = 0.01, 150
@@ -179,6 +180,92 @@ def test_tdc_matches_the_hand_loop(constant_arm):
 
     ctrl = TimeDelayController(2, DELTA, mbar=mbar, kp=w**2, kv=2 * w)
     _compare(constant_arm, ctrl, law)
+
+
+def test_tdc_lowpass_matches_the_hand_loop(constant_arm):
+    """ĥ_f(k) = ĥ_f(k−1) + α (u(k−1) − M̄ q̈(k−1) − ĥ_f(k−1)), τ = ĥ_f + M̄ a_ct,
+    α = 1 − e^(−ω_f δ)."""
+    w, mbar, w_f = 8.0, np.array([0.15, 0.008]), np.array([16.0, 30.0])
+    alpha = 1 - np.exp(-w_f * DELTA)
+    last = {"u": np.zeros(2), "v": None, "h": np.zeros(2)}
+
+    def law(k, q, v, q_d, v_d, a_d):
+        a = a_d - 2 * w * (v - v_d) - w**2 * (q - q_d)
+        acc = np.zeros(2) if last["v"] is None else (v - last["v"]) / DELTA
+        last["h"] = last["h"] + alpha * (last["u"] - mbar * acc - last["h"])
+        u = last["h"] + mbar * a
+        last["u"], last["v"] = u, v.copy()
+        return u
+
+    ctrl = TimeDelayController(2, DELTA, mbar=mbar, kp=w**2, kv=2 * w, lowpass=w_f)
+    res = _compare(constant_arm, ctrl, law)
+    unfiltered = simulate(constant_arm, TimeDelayController(2, DELTA, mbar=mbar, kp=w**2,
+                                                            kv=2 * w), _scenario(),
+                          progress=False)
+    assert np.max(np.abs(res.q - unfiltered.q)) > 1e-4  # the filter changed the run
+
+
+def test_tdc_without_lowpass_is_the_classical_law_exactly():
+    """lowpass None, 0 or (0, 0): the same torques as ĥ = u(k−1) − M̄ q̈(k−1), bit for bit."""
+    rng = np.random.default_rng(3)
+    states = rng.normal(size=(20, 4))
+    refs = rng.normal(size=(21, 4))
+    mbar, kp, kv = np.array([0.15, 0.008]), 64.0, 16.0
+    u, v_last = np.zeros(2), None
+    classical = []
+    for k in range(20):
+        x, xd = states[k], refs[k]
+        a = (refs[k + 1, 2:] - xd[2:]) / DELTA - kv * (x[2:] - xd[2:]) - kp * (x[:2] - xd[:2])
+        acc = np.zeros(2) if v_last is None else (x[2:] - v_last) / DELTA
+        u = (u - mbar * acc) + mbar * a
+        v_last = x[2:].copy()
+        classical.append(u)
+    for lowpass in (None, 0.0, (0.0, 0.0)):
+        ctrl = TimeDelayController(2, DELTA, mbar=mbar, kp=kp, kv=kv, lowpass=lowpass)
+        ctrl.reset(states[0], refs[0])
+        got = []
+        for k in range(20):
+            qdd_d = (refs[k + 1, 2:] - refs[k, 2:]) / DELTA
+            got.append(ctrl.law(k, states[k], refs[k], refs[k + 1], qdd_d))
+            ctrl.notify_applied(got[-1], False)
+        np.testing.assert_array_equal(np.array(got), np.array(classical))
+        assert ctrl.lowpass is None
+
+
+def test_tdc_lowpass_step_response_is_the_zoh_closed_form():
+    """A unit step of u(k−1) from k = 1 at rest: ĥ_f(k) = 1 − (1 − α)^k = 1 − e^(−ω_f δ k)."""
+    w_f = np.array([5.0, 40.0])
+    ctrl = TimeDelayController(2, DELTA, mbar=0.1, kp=1.0, kv=1.0, lowpass=w_f)
+    x, xd = np.array([0.0, 0.0, 0.3, -0.2]), np.array([0.0, 0.0, 0.3, -0.2])
+    ctrl.reset(x, xd)
+    got = []
+    for k in range(30):  # constant velocity, no error, q̈_d = 0: ĥ(k) = u(k−1)
+        ctrl.law(k, x, xd, xd, np.zeros(2))
+        got.append(ctrl.diagnostics()["estimate"])
+        ctrl.notify_applied(np.ones(2), False)
+    k = np.arange(30)[:, None]
+    np.testing.assert_allclose(np.array(got), 1 - np.exp(-w_f * DELTA * k), rtol=0, atol=1e-14)
+
+
+def test_tdc_lowpass_rule_and_bad_bandwidths():
+    """ω_f = min(2 sqrt(K_p), 0.5/δ); a negative, NaN or misshapen ω_f names lowpass (ω_f)."""
+    np.testing.assert_allclose(lowpass_bandwidth([100.0, 1e6], DELTA), [20.0, 50.0])
+    for bad in (-1.0, np.nan, (1.0, np.inf)):
+        with pytest.raises(ConfigError, match=r"lowpass \(ω_f\)"):
+            TimeDelayController(2, DELTA, lowpass=bad)
+    with pytest.raises(ShapeError, match=r"lowpass \(ω_f\)"):
+        TimeDelayController(2, DELTA, lowpass=(1.0, 2.0, 3.0))
+
+
+def test_registry_tdc_filters_by_the_rule():
+    """The registry's tdc low-passes at the rule's ω_f of its K_p; lowpass=0 is the old law."""
+    from nfdi.study import ArmSetup, build_controller
+
+    arm = ArmSetup("two_link")
+    ctrl = build_controller("tdc", arm)
+    np.testing.assert_allclose(ctrl.lowpass, lowpass_bandwidth(ctrl.kp, ctrl.delta),
+                               rtol=1e-15)
+    assert build_controller("tdc", arm, lowpass=0).lowpass is None
 
 
 def test_smc_matches_the_hand_loop(constant_arm, heavy_arm):

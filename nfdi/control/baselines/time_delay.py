@@ -16,14 +16,14 @@ a model: no robot is needed.
 
 **The low-pass** (ω_f, ``lowpass``; None or 0: ĥ_f = ĥ, the unfiltered law). On an encoder
 the velocity is already a difference of quantized positions, and q̈(k−1) differences it
-again: a 2¹⁴-count encoder at δ = 5 ms puts ~15 rad/s² of noise in q̈, M̄ times that in the
-torque. The filter acts on the estimate ĥ, not on q̈(k−1) alone (the common choice):
-u(k−1) and M̄ q̈(k−1) stay one synchronous pair (filtering q̈ alone would subtract a lagged
-acceleration from an unlagged torque, so the M̄-part of the torque no longer cancels near
-ω_f), ĥ_f is unchanged at steady state, and the law becomes a disturbance observer with the
-nominal inertia M̄ and a first-order Q filter — the same structure as ``ct-dob``'s
-(theory.md §9.12). Its own loop tightens too: e_h(k) ≈ (I − α D⁻¹ M̄) e_h(k−1) + …, stable
-while α M̄ < 2 D. The discretisation is the exact (zero-order-hold) one of
+again: on a 2¹⁴-count encoder at δ = 5 ms q̈ moves in steps of 2π / (2¹⁴ δ²) ≈ 15 rad/s²,
+M̄ times that in the torque. The filter acts on the estimate ĥ, not on q̈(k−1) alone (the
+common choice): u(k−1) and M̄ q̈(k−1) stay one synchronous pair (filtering q̈ alone would
+subtract a lagged acceleration from an unlagged torque, so the M̄-part of the torque no
+longer cancels near ω_f), ĥ_f is unchanged at steady state, and the law becomes a
+disturbance observer with the nominal inertia M̄ and a first-order Q filter — the structure
+of ``ct-dob`` (theory.md §9.12). Its own loop tightens too: e_h(k) ≈ (I − α M̄ D⁻¹) e_h(k−1)
++ …, stable while α M̄ < 2 D. The discretisation is the exact (zero-order-hold) one of
 dĥ_f/dt = ω_f (ĥ − ĥ_f) over one period with ĥ(k) held across it, used at once (no added
 period of delay: ĥ(k) is already one period old): a unit step of ĥ from k = 0 gives
 ĥ_f(k) = 1 − (1 − α)^(k+1) = 1 − e^(−ω_f δ (k+1)).

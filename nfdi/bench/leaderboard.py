@@ -29,6 +29,9 @@ torque total variation per second ÷ τ_max and the Δu sign-flip rate (worst jo
 runs), the first-second peak |q̇_l|/v̄_l and saturated share (worst run), and the settling
 time (worst joint and run; :func:`nfdi.bench.runs.effort_metrics`).
 ``ct-exact`` and ``dct-exact`` know the exact plant model: they are oracles, labelled so.
+Every name a table shows is :func:`nfdi.bench.names.display_name`'s (``dnf-hand`` is shown
+"dnf (hand)"); the DNF's own rows with other gains (:data:`nfdi.bench.names.NOT_RIVALS`) are
+ranked but are not baselines of its W/T/L.
 """
 
 from __future__ import annotations
@@ -39,6 +42,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from nfdi.bench.names import NOT_RIVALS, display_name
 from nfdi.study.statistics import Summary, summarize
 
 __all__ = [
@@ -155,7 +159,8 @@ class Cell:
         return " ✗TV" if self.variation_ok is False else " ✗q̇"
 
     def label(self) -> str:
-        """The controller's name, with "(oracle)" for the exact-model ones."""
+        """The controller's name as shown (:func:`nfdi.bench.names.display_name`), with
+        "(oracle)" for the exact-model ones."""
         return _labelled(self.controller)
 
     def score_text(self, digits: int = 3) -> str:
@@ -180,7 +185,7 @@ def is_oracle(name: str) -> bool:
 
 
 def _labelled(name: str) -> str:
-    return name + (" (oracle)" if is_oracle(name) else "")
+    return display_name(name) + (" (oracle)" if is_oracle(name) else "")
 
 
 def cells_of(records: Iterable[dict[str, Any]]) -> list[Cell]:
@@ -282,7 +287,8 @@ def write_runs_csv(records: Sequence[dict[str, Any]], path: str | Path) -> Path:
 
 
 def _summary_row(c: Cell) -> dict[str, Any]:
-    return {"arm": c.arm, "scenario": c.scenario, "delta": c.delta, "controller": c.controller,
+    return {"arm": c.arm, "scenario": c.scenario, "delta": c.delta,
+            "controller": display_name(c.controller),
             "oracle": is_oracle(c.controller), "runs": c.runs, "failed": c.failed,
             "score": c.score, "max_saturation": c.max_saturation,
             "worst_joint_rms": c.worst_joint_rms, "max_error": c.max_error,
@@ -431,7 +437,8 @@ def outcome(dnf: Cell, other: Cell) -> str:
 def wtl_outcomes(cells: Sequence[Cell], defaults: dict[str, float]
                  ) -> dict[str, dict[str, dict[str, tuple[str, Cell, Cell]]]]:
     """{scenario: {rival family label: {arm: (outcome, DNF's cell, rival's cell)}}}: DNF's best
-    of family against each rival family's best (module docstring)."""
+    of family against each rival family's best (module docstring); the DNF's own rows with
+    other gains (:data:`nfdi.bench.names.NOT_RIVALS`) are no rival."""
     chosen = _default_cells(cells, defaults)
     index = {(c.scenario, c.arm, c.controller): c for c in chosen}
     table: dict[str, dict[str, dict[str, tuple[str, Cell, Cell]]]] = {}
@@ -439,6 +446,7 @@ def wtl_outcomes(cells: Sequence[Cell], defaults: dict[str, float]
         arms = _ordered_arms({c.arm for c in chosen if c.scenario == scen})
         families = _families({c.controller for c in chosen if c.scenario == scen})
         dnf = families.pop("dnf", None)
+        families = {k: v for k, v in families.items() if k not in NOT_RIVALS}
         if dnf is None or not families:
             continue
         rows: dict[str, dict[str, tuple[str, Cell, Cell]]] = {}
@@ -465,7 +473,8 @@ def win_tie_loss(cells: Sequence[Cell], defaults: dict[str, float]) -> str:
         members = _families({c.controller for c in chosen if c.scenario == scen})["dnf"]
         out.append(f"### DNF against each baseline — {scen}\n")
         if len(members) > 1:
-            out.append(f"DNF: the better of {', '.join(members)} on each arm.\n")
+            out.append(f"DNF: the better of {', '.join(map(display_name, members))} on each "
+                       "arm.\n")
         for k in range(0, len(arms), ARMS_PER_TABLE):
             part = arms[k:k + ARMS_PER_TABLE]
             last = k + ARMS_PER_TABLE >= len(arms)
@@ -553,7 +562,8 @@ def leaderboard_markdown(cells: Sequence[Cell], defaults: dict[str, float], *,
              "(`X / X+obs`) counts the better of the two on each arm, and so does DNF's side "
              "(in encoder: dnf, its default with the velocity estimate, dnf+obs and dnf-raw, "
              f"without it). Arms in the suite's order, at most {ARMS_PER_TABLE} per table.\n",
-             win_tie_loss(cells, defaults), "## Rankings\n", ranked_tables(cells, defaults),
+             _not_rivals_note(cells), win_tie_loss(cells, defaults),
+             "## Rankings\n", ranked_tables(cells, defaults),
              "## Scenarios\n", scenario_table_markdown() + "\n"]
     sweep = sweep_table(cells)
     if sweep:
@@ -563,6 +573,13 @@ def leaderboard_markdown(cells: Sequence[Cell], defaults: dict[str, float], *,
                   "reference torque variation; ✗q̇: its first-second peak speed exceeds "
                   f"{MAX_PEAK_SPEED:g} v̄.\n", sweep]
     return "\n".join(p for p in parts if p) + "\n"
+
+
+def _not_rivals_note(cells: Sequence[Cell]) -> str:
+    """The sentence saying which ranked rows the W/T/L leaves out (nothing when none ran)."""
+    present = sorted({c.controller for c in cells if c.controller in NOT_RIVALS})
+    return "".join(f"{display_name(n)}: {NOT_RIVALS[n]}, ranked beside dnf but not counted as "
+                   "a baseline here.\n" for n in present)
 
 
 def leaderboard_tex(cells: Sequence[Cell], defaults: dict[str, float]) -> str:

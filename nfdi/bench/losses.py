@@ -32,7 +32,7 @@ def losses_markdown(cells: Sequence[Cell], defaults: dict[str, float]) -> str:
                 elif res == "both failed":
                     failed.setdefault(arm, []).append(name)
         n_lost = sum(len(v) for v in lost.values())
-        n_plain = sum(not _all_oracles(n) for v in lost.values() for n in v)
+        n_plain = sum(not _all_oracles(rows[n]) for v in lost.values() for n in v)
         total, honest = total + n_lost, honest + n_plain
         if not lost and not failed:
             lines.append(f"- **{scen}**: no loss.")
@@ -52,8 +52,10 @@ def losses_markdown(cells: Sequence[Cell], defaults: dict[str, float]) -> str:
     return head + "\n" + "\n".join(lines) + "\n"
 
 
-def _all_oracles(label: str) -> bool:
-    return all(is_oracle(part.replace(" (oracle)", "").strip()) for part in label.split(" / "))
+def _all_oracles(row: dict[str, tuple[str, Cell, Cell]]) -> bool:
+    """Whether a W/T/L row's baseline is an oracle (its cells' controllers, by registry name;
+    a family's rows are all oracles or none: :func:`nfdi.bench.leaderboard.is_oracle`)."""
+    return all(is_oracle(rival.controller) for _res, _dnf, rival in row.values())
 
 
 def best_rival_markdown(cells: Sequence[Cell], defaults: dict[str, float]) -> str:
@@ -62,8 +64,8 @@ def best_rival_markdown(cells: Sequence[Cell], defaults: dict[str, float]) -> st
     out = []
     for scen, rows in wtl_outcomes(cells, defaults).items():
         best: dict[str, tuple[str, Cell, Cell]] = {}
-        for name, row in rows.items():
-            if _all_oracles(name):
+        for row in rows.values():
+            if _all_oracles(row):
                 continue
             for arm, (res, dnf, rival) in row.items():
                 if arm not in best or _rank_key(rival) < _rank_key(best[arm][2]):

@@ -27,6 +27,7 @@ from nfdi.bench.leaderboard import (
     write_runs_csv,
     write_summary_csv,
 )
+from nfdi.bench.names import NOT_RIVALS, display_name
 
 __all__ = ["SNAPSHOT_MB", "markdown_to_html", "median_run", "write_outputs", "write_snapshots"]
 
@@ -101,7 +102,8 @@ def write_snapshots(records: Sequence[dict[str, Any]], out: str | Path, *,
         try:
             snapshot(Result.load(npz), path, robot=suite_robot(arm), fps=15.0,
                      max_bytes=int(max_mb * 1e6),
-                     title=f"nfdi bench — {arm} — {rec['controller']} (median run)")
+                     title=f"nfdi bench — {arm} — {display_name(rec['controller'])} "
+                     "(median run)")
         except ConfigError as exc:  # over the budget: listed, not fatal
             written.append((arm, rec["controller"], None, str(exc)))
             continue
@@ -111,10 +113,10 @@ def write_snapshots(records: Sequence[dict[str, Any]], out: str | Path, *,
 
 def _snapshot_list(links: Sequence[tuple[str, str, Path | None, str]]) -> str:
     items = "".join(
-        f'<li><a href="snapshots/{p.name}">{html.escape(a)} — {html.escape(c)}</a> '
-        f"({html.escape(note)})</li>" if p is not None else
-        f"<li>{html.escape(a)} — {html.escape(c)}: not written ({html.escape(note)})</li>"
-        for a, c, p, note in links)
+        f'<li><a href="snapshots/{p.name}">{html.escape(a)} — {html.escape(display_name(c))}'
+        f"</a> ({html.escape(note)})</li>" if p is not None else
+        f"<li>{html.escape(a)} — {html.escape(display_name(c))}: not written "
+        f"({html.escape(note)})</li>" for a, c, p, note in links)
     return ("<h2>3-D snapshots (nominal scenario, median run)</h2><p>DNF and the best "
             f"non-oracle baseline on each arm (offline HTML, at most {SNAPSHOT_MB:g} MB "
             f"each).</p><ul>{items}</ul>")
@@ -128,7 +130,8 @@ def _snapshot_runs(records: Sequence[dict[str, Any]]) -> list[tuple[str, dict[st
     cells = [c for c in cells_of(records) if c.scenario == "nominal"]
     for arm in sorted({c.arm for c in cells}):
         mine = [c for c in cells if c.arm == arm and abs(c.delta - _default(records, arm)) < 1e-12]
-        rivals = sorted((c for c in mine if c.controller not in ORACLES and c.controller != "dnf"
+        rivals = sorted((c for c in mine if c.controller not in ORACLES
+                         and c.controller not in NOT_RIVALS and c.controller != "dnf"
                          and not c.failed and c.score.mean is not None),
                         key=lambda c: c.score.mean)
         for cell in [c for c in mine if c.controller == "dnf"] + rivals[:1]:

@@ -17,6 +17,7 @@ from collections.abc import Callable, Sequence
 from typing import Any
 
 from nfdi.bench.leaderboard import Cell, _ordered, _ordered_arms, _ordered_ctrls
+from nfdi.bench.names import display_name
 
 __all__ = ["TORQUE_FROM", "pareto_html", "time_figures_html"]
 
@@ -67,7 +68,7 @@ def _pareto_png(group: Sequence[Cell], scen: str) -> str:
 
     arms = _ordered_arms({c.arm for c in group})
     ctrls = _ordered_ctrls({c.controller for c in group})
-    styles = dict(zip(ctrls, styles_for(ctrls), strict=True))
+    styles = dict(zip(ctrls, styles_for([display_name(c) for c in ctrls]), strict=True))
     ncols = min(4, len(arms))
     nrows = -(-len(arms) // ncols)
     fig, axes = plt.subplots(nrows, ncols, figsize=(3.0 * ncols + 2.4, 2.6 * nrows),
@@ -117,7 +118,7 @@ def _time_png(runs: list[tuple[Cell, dict[str, Any]]], title: str) -> str:
     from nfdi.viz.style import legend_outside, styles_for
 
     fig, (ax_e, ax_u) = plt.subplots(1, 2, figsize=(12, 3.6), layout="constrained")
-    styles = styles_for([c.controller for c, _ in runs])
+    styles = styles_for([display_name(c.controller) for c, _ in runs])
     top = 0.0
     for (cell, rec), st in zip(runs, styles, strict=True):
         tr = rec["trace"]

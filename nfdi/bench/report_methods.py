@@ -28,8 +28,9 @@ def methods_markdown() -> str:
         "computed torque, discrete computed torque and the DNF; the apparent inertia "
         "1/(D̂(q_c)⁻¹)_ll for PD+g, Slotine–Li and the DNN); each controller's gains from "
         f"s_c ω (ζ = {gain_rule.ZETA:g}) and a second knob per family. On two_link every row "
-        "takes the rule's tuned gains, beside a `dnf-hand` row with the paper's hand-tuned "
-        "gains (those of `nfdi reproduce`).\n",
+        "takes the rule's tuned gains, beside a *dnf (hand)* row (registry name `dnf-hand`) "
+        "with the paper's hand-tuned gains (those of `nfdi reproduce`): ranked, not counted as "
+        "a baseline in the DNF's W/T/L.\n",
         "### Tuning budget\n",
         f"The same search for every controller (`nfdi bench --retune`): "
         f"{len(tuning.CANDIDATES)} scales s_c ({scales}) × "

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
+from nfdi.bench.names import display_name
 from nfdi.bench.suite import BenchSpec, default_delta_of
 from nfdi.errors import NfdiError
 
@@ -69,7 +70,8 @@ def _timed_run(spec: BenchSpec, cache: str | Path | None) -> tuple[np.ndarray | 
 def step_time_markdown(table: dict[str, dict[str, float | None]]) -> str:
     """The step-time table (µs): arms as rows, controllers as columns."""
     ctrls = list(dict.fromkeys(c for row in table.values() for c in row))
-    lines = ["| arm | " + " | ".join(ctrls) + " |", "|---|" + "---:|" * len(ctrls)]
+    lines = ["| arm | " + " | ".join(map(display_name, ctrls)) + " |",
+             "|---|" + "---:|" * len(ctrls)]
     for arm, row in table.items():
         cells = ["—" if row.get(c) is None else f"{row[c]:.0f}" for c in ctrls]
         lines.append(f"| {arm} | " + " | ".join(cells) + " |")

@@ -15,8 +15,9 @@ rendered by :func:`~nfdi.bench.stresses.scenario_table_markdown` into the leader
 registered ``X+pred`` alias (X told the scenario's latency: the state predictor on its own
 model) runs only in the latency scenarios, an ``X+obs`` alias (X with the velocity estimate)
 and ``dnf-raw`` (the DNF without the estimate its default runs on an encoder) only in
-``encoder``; the default controller list adds every such alias of a listed X, and the
-leaderboard counts the better of X and its variant (:mod:`nfdi.bench.leaderboard`).
+``encoder``; the plan adds every such alias of a listed X (``variants=False``: exactly the
+listed rows), and the leaderboard counts the better of X and its variant
+(:mod:`nfdi.bench.leaderboard`).
 
 Seeds: the model perturbation (priors, perturbed models: 50 %) and the noise draw; a
 controller that depends on neither (``ct-exact``, ``pd-g``, ``dnn``, ...) runs once per
@@ -139,14 +140,18 @@ class BenchSpec:
 # ---------------------------------------------------------------------- plan
 def plan(arms: Sequence[str] | None = None, controllers: Sequence[str] | None = None,
          scenarios: Sequence[str] | None = None, seeds: int | None = None, *,
-         tier: str = "full", duration: float | None = None) -> list[BenchSpec]:
+         tier: str = "full", duration: float | None = None, variants: bool = True
+         ) -> list[BenchSpec]:
     """The runs of a suite, ordered scenario-major (the δ sweep last), each once.
 
     ``tier="quick"`` fills every unset argument from :data:`QUICK` and builds the DNF's sector
     models without the bound polish (seconds, not minutes: its DNF numbers are not the full
-    tier's); ``"full"`` from :data:`ARMS`, :data:`CONTROLLERS` with their registered variants
-    (:func:`with_variants`), :data:`SCENARIOS`, 5 seeds, T = 10 s. A variant (``X+pred``,
-    ``X+obs``) runs only in its scenarios (:data:`VARIANT_SCENARIOS`). A δ-sweep run at the
+    tier's); ``"full"`` from :data:`ARMS`, :data:`CONTROLLERS`, :data:`SCENARIOS`, 5 seeds,
+    T = 10 s. The controllers, given or not, are followed by their registered variants
+    (:func:`with_variants`; ``controllers=["dnf"]`` with a latency scenario also runs
+    ``dnf+pred``) unless ``variants`` is False (exactly the listed rows; a variant named in
+    ``controllers`` runs either way). A variant (``X+pred``, ``X+obs``, ``X-raw``) runs only
+    in its scenarios (:data:`VARIANT_SCENARIOS`). A δ-sweep run at the
     arm's default δ is the nominal scenario's run (one key). An earlier suite's scenario name
     (``delay``) is taken as today's (``delay-1-period``).
     """
@@ -156,7 +161,8 @@ def plan(arms: Sequence[str] | None = None, controllers: Sequence[str] | None = 
                                           "scenarios": SCENARIOS, "seeds": 5,
                                           "duration": DURATION}
     arms = tuple(base["arms"] if arms is None else arms)
-    ctrls = tuple(with_variants(base["controllers"]) if controllers is None else controllers)
+    listed = tuple(base["controllers"] if controllers is None else controllers)
+    ctrls = with_variants(listed) if variants else listed
     scens = tuple(dict.fromkeys(canonical_scenario(s) for s in
                                 (base["scenarios"] if scenarios is None else scenarios)))
     k = int(base["seeds"] if seeds is None else seeds)

@@ -3,6 +3,7 @@
     nfdi bench --tier quick --out bench-quick          # CI: 3 arms, 3 controllers, 2 scenarios
     nfdi bench --workers 2 --out bench                 # the full default suite (resumable)
     nfdi bench --arms ur5 panda my_arm.urdf --controllers dnf ct-perturbed --seeds 3
+    nfdi bench --controllers dnf --scenarios latency-2ms --no-variants   # dnf only, no dnf+pred
     nfdi bench --retune --arms ur5 --out tuning        # re-run the gain tuning search
     nfdi bench --retune --arms ur5 --out tuning --write-package-data   # ... and ship it
     nfdi bench --retune --controllers dnf+obs slotine-li+obs --out tuning   # estimate bandwidths
@@ -11,6 +12,10 @@ Runs (record + Result) are written to OUT/runs/ as they finish, through the stud
 run_many; run the same command again to resume after an interrupt. Writes OUT/runs.csv,
 summary.csv, leaderboard.md, leaderboard.tex, report.html and step_times.json (median
 controller step time from a separate single-process pass).
+
+Each controller, named or by default, brings its registered variants into the scenarios
+they belong to: X+pred (told the latency) in latency-1ms/2ms/5ms, X+obs (velocity estimate)
+and X-raw (without it) in encoder; --no-variants runs exactly the named rows.
 """
 
 from __future__ import annotations
@@ -25,7 +30,7 @@ from typing import Any
 from nfdi.bench.stresses import SCENARIOS
 from nfdi.cli._types import NameList, positive_float
 
-__all__ = ["register", "run"]
+__all__ = ["plan_of", "register", "run"]
 
 
 def suite_controllers() -> tuple[str, ...]:
@@ -47,11 +52,17 @@ def register(sub: argparse._SubParsersAction) -> None:
                    "or commas (default: the 8 suite arms; quick tier: two_link ur5 panda)")
     p.add_argument("--controllers", nargs="+", action=NameList, default=None, metavar="NAME",
                    help="registry names, separated by spaces or commas (default: all "
-                   f"{len(suite_controllers())}; quick tier: dnf ct-perturbed pd-g)")
+                   f"{len(suite_controllers())}; quick tier: dnf ct-perturbed pd-g); each "
+                   "brings its registered variants (X+pred, X+obs, X-raw) into their "
+                   "scenarios unless --no-variants")
     p.add_argument("--scenarios", nargs="+", action=NameList, default=None, metavar="NAME",
                    help=f"{' '.join(SCENARIOS)}, separated by spaces or commas (default: "
                    "all; quick tier: nominal payload; X+pred rows run in the latency "
-                   "scenarios only, X+obs rows in encoder only)")
+                   "scenarios only, X+obs and X-raw rows in encoder only)")
+    p.add_argument("--no-variants", action="store_true",
+                   help="run exactly the controllers named (or the default list) without "
+                   "their X+pred / X+obs / X-raw rows; a variant named in --controllers "
+                   "still runs")
     p.add_argument("--seeds", type=int, default=None, help="seeds per cell (5; quick: 2)")
     p.add_argument("--tier", choices=("quick", "full"), default="full",
                    help="full (default) or quick (CI: short runs)")
@@ -91,6 +102,15 @@ def _executor(args: argparse.Namespace) -> Any:
     return Client(args.scheduler).get_executor()
 
 
+def plan_of(args: argparse.Namespace) -> list[Any]:
+    """The suite's runs (:func:`nfdi.bench.suite.plan`) for the parsed arguments: the named
+    controllers with their variants unless ``--no-variants``."""
+    from nfdi import bench
+
+    return bench.plan(args.arms, args.controllers, args.scenarios, args.seeds, tier=args.tier,
+                      duration=args.duration, variants=not args.no_variants)
+
+
 def run(args: argparse.Namespace) -> int:
     """Plan, run (or resume), then write the leaderboard and report."""
     from nfdi import bench
@@ -98,8 +118,7 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if args.retune:
         return _retune(args, out)
-    specs = bench.plan(args.arms, args.controllers, args.scenarios, args.seeds, tier=args.tier,
-                       duration=args.duration)
+    specs = plan_of(args)
     t0 = time.perf_counter()
     if args.report_only:
         records = bench.load_records(specs, out)

@@ -287,8 +287,7 @@ def write_runs_csv(records: Sequence[dict[str, Any]], path: str | Path) -> Path:
 
 
 def _summary_row(c: Cell) -> dict[str, Any]:
-    return {"arm": c.arm, "scenario": c.scenario, "delta": c.delta,
-            "controller": display_name(c.controller),
+    return {"arm": c.arm, "scenario": c.scenario, "delta": c.delta, "controller": c.controller,
             "oracle": is_oracle(c.controller), "runs": c.runs, "failed": c.failed,
             "score": c.score, "max_saturation": c.max_saturation,
             "worst_joint_rms": c.worst_joint_rms, "max_error": c.max_error,

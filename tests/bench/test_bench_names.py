@@ -56,15 +56,17 @@ def test_snapshots_take_the_best_rival_not_the_twin():
 
 
 def test_pages_show_dnf_hand_as_dnf_hand_keys_stay(tmp_path):
-    """leaderboard.md / .tex, summary.csv, report.html and the step-time table show
-    "dnf (hand)"; runs.csv keeps the registry name (the resume key)."""
+    """leaderboard.md / .tex, report.html and the step-time table show "dnf (hand)"; the data
+    files runs.csv and summary.csv keep the registry name (the key they join on)."""
     from nfdi.bench.report import write_outputs
     from nfdi.bench.step_times import step_time_markdown
 
     paths = write_outputs(_records(), tmp_path, figures=True)
-    for name in ("leaderboard.md", "leaderboard.tex", "summary.csv"):
+    for name in ("leaderboard.md", "leaderboard.tex"):
         text = paths[name].read_text()
         assert "dnf (hand)" in text and "dnf-hand" not in text, name
+    summary = paths["summary.csv"].read_text()
+    assert ",dnf-hand," in summary and "dnf (hand)" not in summary
     page = paths["report.html"].read_text()
     ranked = page.split('id="rankings"')[1]
     assert "<td>dnf (hand)</td>" in ranked

@@ -1,7 +1,7 @@
 """How the suite's pages name a controller row, and which rows are not the DNF's rivals.
 
 A row's registry name (``dnf-hand``) is its key: ``--controllers``, runs.csv and the resume
-keys of OUT/runs keep it. The pages a reader sees — leaderboard.md / .tex, summary.csv,
+keys of OUT/runs keep it. The pages a reader sees — leaderboard.md / .tex,
 report.html (tables, figure legends, snapshot list), the docs pages built from them — show
 :func:`display_name`'s ("dnf (hand)").
 """

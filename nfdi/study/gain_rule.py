@@ -37,13 +37,12 @@ model only — never typed per robot:
    ``dnn``         Λ = ω, K = 2 m ω, ε = 0.05, k_s = min(0.005 τ_max, ε K / 2) (5 N·m at
                    1000 N·m; the smooth sign's slope k_s/ε at most K/2 — 0.005 τ_max alone
                    makes UR10's 5·10⁻⁴ kg·m² wrist chatter and diverge at δ = 5 ms);
-                   Γ_D, Γ_C = (13, 12) · m₀ (ω₀/ω̄)⁴, Γ_G = 25 m₀ (ω₀/ω̄): the paper's rates
-                   per unit of inertia at its Λ = ω₀ = 5 rad/s, carried to the mean bandwidth
-                   ω̄ (the D̂ update grows with q̈_r² ∝ ω⁴) and to m₀ = min_l m_l (kg·m²), the
-                   lightest joint, whose row of D̂ tolerates the least learned torque (one
-                   scalar Γ serves every row; on UR5 at ω̄ ≈ 48 rad/s Γ_D = 10⁻³ saturates
-                   the wrists, 10⁻⁴ does not); RBF centres and widths from the box
-                   (``DNNController.for_box``)
+                   Γ_D,l, Γ_C,l = (13, 12) · m_l (ω₀/ω̄)⁴, Γ_G,l = 25 m_l (ω₀/ω̄) per joint
+                   (row l of D̂, Ĉ, Ĝ): the paper's rates per unit of inertia at its
+                   Λ = ω₀ = 5 rad/s, carried to the mean bandwidth ω̄ (the D̂ update grows
+                   with q̈_r² ∝ ω⁴) and ∝ m_l, so Γ_heaviest / Γ_lightest = max m / min m;
+                   RBF centres over the reference tube q_d ± 0.1 rad, q̇_d ± 0.375 rad/s
+                   (:mod:`nfdi.study.dnn_rule`)
    ``dnf``         Λ = ω, r₀ = exp(−δ ω) (the DNF state contracts as the metric does); every
                    other field the DNFGains default
    ``pid-g``       K_p = m ω², K_d = 2ζ m ω, K_i = κ m ω³ (κ = 0.3; the integral's clamp
@@ -93,6 +92,7 @@ from typing import Any
 import numpy as np
 
 from nfdi.errors import ConfigError, InvalidChoiceError
+from nfdi.study.dnn_rule import dnn_gains
 
 __all__ = [
     "E_REF",
@@ -120,14 +120,6 @@ REFERENCE_SPAN, REFERENCE_SAMPLES = 10.0, 101
 ZETA = 1.0
 #: Slotine–Li adaptation: T_a (s) and e_a (rad) of Γ.
 SL_ADAPT_TIME, SL_ADAPT_ERROR = 1.0, 0.01
-#: DNN learning rates per unit of mean nominal inertia (the paper's Γ_D, Γ_C, Γ_G).
-DNN_RATES = (13.0, 12.0, 25.0)
-#: ω₀ (rad/s): the paper's DNN Λ, at which its rates DNN_RATES were set.
-DNN_OMEGA0 = 5.0
-#: DNN robust gain per unit of effort limit (k_s = 0.005 τ_max).
-DNN_KS_PER_EFFORT = 0.005
-#: ε (rad/s) of the DNN's smooth sign tanh(r_f / ε).
-DNN_EPS = 0.05
 #: κ of the integral terms (K_i = κ ω³ per unit of inertia).
 KAPPA = 0.3
 #: N_Q, α_Q of the observer bandwidth ω_Q = min(N_Q ω, α_Q / δ).
@@ -196,6 +188,8 @@ class ArmScales:
         q_lower, q_upper, v_lower, v_upper: the state box (n,) each (for the DNN's RBFs).
         row_inertia: max ‖row_l D̂(q)‖₁ over the reference (n,), floored (the inversion
             families' inertia); None: ``inertia`` stands in.
+        reference_range: [min q_d; max q_d; min q̇_d; max q̇_d] (4, n) of the reference (the
+            DNN's tube, :func:`nfdi.study.dnn_rule.reference_range`); None: no reference.
     """
 
     name: str
@@ -208,6 +202,7 @@ class ArmScales:
     v_lower: np.ndarray
     v_upper: np.ndarray
     row_inertia: np.ndarray | None = None
+    reference_range: np.ndarray | None = None
 
     @property
     def n(self) -> int:
@@ -216,7 +211,8 @@ class ArmScales:
 
     @classmethod
     def from_robot(cls, robot: Any, box: Any, q_centre: Any = None, *,
-                   reference_q: Any = None, effort: Any = None) -> ArmScales:
+                   reference_q: Any = None, effort: Any = None,
+                   reference_range: Any = None) -> ArmScales:
         """Read m, τ_max, ḡ, π̄ from ``robot`` at ``q_centre`` (and along ``reference_q``) and
         the bounds of ``box``.
 
@@ -228,6 +224,7 @@ class ArmScales:
                 for the row norms of D̂ and the gravity; None: q_c alone.
             effort: τ_max (n,) or a scalar in place of the URDF efforts (a scenario's
                 ``effort_limit``); None: ``robot.effort_limit``.
+            reference_range: the reference's ranges (4, n) for the DNN's tube; None: none.
         """
         lo, hi = np.asarray(robot.position_lower), np.asarray(robot.position_upper)
         if q_centre is None:
@@ -248,6 +245,8 @@ class ArmScales:
             "q_lower": box.q_lower, "q_upper": box.q_upper,
             "v_lower": box.v_lower, "v_upper": box.v_upper, "row_inertia": rows,
         }
+        if reference_range is not None:
+            arrays["reference_range"] = reference_range
         frozen = {}
         for key, value in arrays.items():
             arr = np.array(value, dtype=float)
@@ -318,7 +317,7 @@ def derive_gains(family: str, arm: ArmScales, delta: float, scale: float,
         gamma = arm.parameters**2 / load
         out = {"lam": w, "kd": 2 * m * w, "gamma": gamma if axis is None else knob * gamma}
     elif family == "dnn":
-        out = _dnn_gains(arm, w, None if axis is None else knob)
+        out = dnn_gains(arm, w, None if axis is None else knob)
     elif family in _PRACTITIONERS:
         out = _practitioner_gains(family, arm, delta, w, knob)
     else:  # dnf
@@ -349,22 +348,6 @@ def _practitioner_gains(family: str, arm: ArmScales, delta: float, w: np.ndarray
         return {"mbar": TDC_MU * m, "kp": w**2, "kv": 2 * knob * w}
     k = SMC_K * m * w**2 * E_REF  # smc
     return {"lam": w, "k": k, "phi": knob * w * E_REF}
-
-
-def _dnn_gains(arm: ArmScales, w: np.ndarray, rates: float | None = None) -> dict[str, Any]:
-    effort = np.where(np.isfinite(arm.effort), arm.effort, 1000.0)
-    m0 = float(np.min(arm.inertia))  # m₀
-    ratio = DNN_OMEGA0 / float(np.mean(w))
-    g_d, g_c, g_g = (rate * m0 * ratio**p for rate, p in zip(DNN_RATES, (4, 4, 1),
-                                                                 strict=True))
-    if rates is not None:  # the second knob: a factor on the three learning rates
-        g_d, g_c, g_g = rates * g_d, rates * g_c, rates * g_g
-    K, eps = 2 * arm.inertia * w, DNN_EPS
-    k_s = np.minimum(DNN_KS_PER_EFFORT * effort, 0.5 * eps * K)
-    return {"lam": w, "K": K, "k_s": k_s, "eps": eps,
-            "gamma_D": g_d, "gamma_C": g_c, "gamma_G": g_g,
-            "box": (tuple(arm.q_lower), tuple(arm.q_upper), tuple(arm.v_lower),
-                    tuple(arm.v_upper))}
 
 
 def rescale_gains(family: str, gains: Mapping[str, Any], arm: ArmScales, delta0: float,

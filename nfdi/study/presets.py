@@ -30,6 +30,7 @@ from typing import Any
 
 from nfdi.errors import ConfigError
 from nfdi.study import tuned_table
+from nfdi.study.dnn_rule import reference_range
 from nfdi.study.gain_rule import (
     FAMILIES,
     ArmScales,
@@ -135,13 +136,16 @@ def rule_gains(robot: Any, box: Any, controller: str, delta: float, *,
 
     Returns:
         ``DNFGains`` for ``dnf``; otherwise a dict of the controller's keyword arguments (the
-        DNN's also has ``box``, and ``grid_q``/``grid_qv`` where hand-tuned).
+        DNN's also has ``tube``, the box of its RBF centres, by the rule; ``box`` and
+        ``grid_q``/``grid_qv`` where hand-tuned).
     """
     family = family_of(controller)
     if controller.endswith("-1ms") and default_delta is not None:
         delta = default_delta
     path = None if reference is None else reference_positions(reference)
-    arm = ArmScales.from_robot(robot, box, q_centre, reference_q=path, effort=effort)
+    ranges = None if reference is None else reference_range(reference)
+    arm = ArmScales.from_robot(robot, box, q_centre, reference_q=path, effort=effort,
+                               reference_range=ranges)
     key = arm_key(robot)
     hand_gains = HAND_TUNED.get(key, {}).get(family)
     if controller in HAND_NAMES and (hand_gains is None or scale is not None):
@@ -187,8 +191,8 @@ def gains_for(arm: Any, controller: str, scale: float | None = None, *,
               hand: bool = True) -> dict[str, Any]:
     """Factory keywords of ``controller`` on ``arm`` (anything with ``robot``, ``box``,
     ``delta``; and ``reference`` and ``centre``, which an ArmSetup has): ``{"gains":
-    DNFGains}`` for ``dnf``; the DNN's without its box (its factory places the centres over
-    the arm's own box).
+    DNFGains}`` for ``dnf``; the DNN's with the rule's ``tube`` of its RBF centres and without a
+    hand-tuned ``box`` (its factory then places them as the paper did).
 
     ``controller`` is a name of :data:`~nfdi.study.gain_rule.FAMILIES` (its own tuned scale,
     e.g. ``ct-exact``) or a family (``ct``: the scale of its realistic variant,

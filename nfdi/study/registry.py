@@ -346,10 +346,17 @@ def _extended(ctx: BuildContext, ctrl: Any, velocity_estimate: Any, latency: Any
 @register_controller("dnn", presets=True, law_module="nfdi.control.baselines.dnn",
                      gains_of=("nfdi.control.baselines.dnn:DNNController.for_box",
                                "nfdi.control.baselines.dnn:DNNController"))
-def _dnn(ctx: BuildContext, **gains: Any) -> Any:
-    """Ge–Lee–Harris RBF adaptive control (no model), centres over the state box."""
+def _dnn(ctx: BuildContext, tube: Any = None, **gains: Any) -> Any:
+    """Ge–Lee–Harris RBF adaptive control (no model), centres over the reference tube.
+
+    ``tube`` = (q_lower, q_upper, v_lower, v_upper), the box of the RBF centres (the gain
+    rule's reference tube, :mod:`nfdi.study.dnn_rule`); None: the paper's grids on a
+    two-joint arm (``DNNController.two_link``), else the arm's state box.
+    """
     from nfdi.control.baselines import DNNController
 
+    if tube is not None:
+        return DNNController.for_box(ctx.delta, *tube, name=ctx.name, **gains)
     if ctx.arm.robot.n == 2:
         return DNNController.two_link(ctx.delta, name=ctx.name, **gains)
     box = ctx.arm.box

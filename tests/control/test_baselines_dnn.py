@@ -102,3 +102,34 @@ def test_dnn_rejects_bad_input():
         DNNController(2, 0.02, lq, lq)
     with pytest.raises(ConfigError, match="K"):
         DNNController.two_link(0.02, K=-1.0)
+
+
+def test_rates_per_joint_scale_each_row():
+    """Γ per joint updates row k of D̂, Ĉ, Ĝ at Γ_k: the change of τ_k at the same state is
+    δ (Γ_D,k ξᵀξ q̈_rᵀq̈_r + Γ_C,k ξ_cᵀξ_c q̇_rᵀq̇_r + Γ_G,k ξᵀξ) r_f,k; equal rates per joint
+    give the scalar law's torques bit for bit."""
+    x, xd_k, xd_k1, qdd = _state()
+    rates = {"gamma_D": (13.0, 1.3), "gamma_C": (12.0, 0.6), "gamma_G": (25.0, 5.0)}
+    c = DNNController.two_link(0.02, **rates)
+    c.reset(x, xd_k)
+    u0 = c.step(0, x, xd_k, xd_k1, qdd)
+    u1 = c.step(1, x, xd_k, xd_k1, qdd)
+    n, lam = 2, c.lam
+    e, ed = xd_k[:n] - x[:n], xd_k[n:] - x[n:]
+    r = ed + lam * e
+    v_r, a_r = xd_k[n:] + lam * e, qdd + lam * ed
+    xi, xc = c.layer_q(x[:n]), c.layer_qv(x)
+    g = {k: np.array(v) for k, v in rates.items()}
+    gain = c.delta * (g["gamma_D"] * (xi @ xi) * (a_r @ a_r)
+                      + g["gamma_C"] * (xc @ xc) * (v_r @ v_r) + g["gamma_G"] * (xi @ xi))
+    np.testing.assert_allclose(u1 - u0, gain * r, rtol=1e-12)
+    assert c.config()["gamma_D"] == [13.0, 1.3]
+    scalar, per_joint = DNNController.two_link(0.02), DNNController.two_link(
+        0.02, gamma_D=(13.0, 13.0), gamma_C=(12.0, 12.0), gamma_G=(25.0, 25.0))
+    for ctrl in (scalar, per_joint):
+        ctrl.reset(x, xd_k)
+    for k in range(3):
+        np.testing.assert_array_equal(scalar.step(k, x, xd_k, xd_k1, qdd),
+                                      per_joint.step(k, x, xd_k, xd_k1, qdd))
+    with pytest.raises(ConfigError, match="gamma_G must be ≥ 0 on every joint"):
+        DNNController.two_link(0.02, gamma_G=(1.0, -1.0))

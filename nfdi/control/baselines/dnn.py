@@ -5,7 +5,11 @@ Continuous-time design (Ge, Lee, Harris 1998), sampled at δ with zero-order hol
     e = q_d − q,  r_f = ė + Λ e,  q̇_r = q̇_d + Λ e,  q̈_r = q̈_d + Λ ė
     D̂_kj(q) = θ̂_kjᵀ ξ(q),  Ĉ_kj(q, q̇) = α̂_kjᵀ ξ_c(q, q̇),  Ĝ_k(q) = β̂_kᵀ η(q)
     τ = D̂ q̈_r + Ĉ q̇_r + Ĝ + K r_f + k_s tanh(r_f / ε)            (smooth sign)
-    θ̂̇_kj = Γ_D ξ q̈_r,j r_f,k,  α̂̇_kj = Γ_C ξ_c q̇_r,j r_f,k,  β̂̇_k = Γ_G η r_f,k
+    θ̂̇_kj = Γ_D,k ξ q̈_r,j r_f,k,  α̂̇_kj = Γ_C,k ξ_c q̇_r,j r_f,k,  β̂̇_k = Γ_G,k η r_f,k
+
+Γ_D, Γ_C, Γ_G are one scalar each in the paper; a rate per row k (per joint) is accepted too —
+the gain rule's suite arms take Γ_k ∝ m_k (docs/src/theory.md §7) — and keeps the design's
+Lyapunov function ½ r_fᵀ D r_f + ½ Σ_k θ̃_kᵀ Γ_k⁻¹ θ̃_k (and likewise for α̂, β̂).
 
 The weight updates are discretized with forward Euler at δ: the torque u(k) uses the weights
 Ŵ(k), then Ŵ(k+1) = Ŵ(k) + δ Ŵ̇(k). Weights start at zero (the paper: "totally unknown").
@@ -17,7 +21,8 @@ K = diag(60, 30) N·m·s/rad, k_s = 5 N·m, ε = 0.05 rad/s,
 Γ_D = 13, Γ_C = 12, Γ_G = 25; ξ = η: 7 × 7 grid over q ∈ [−1.5, 1.5]² rad (49 centres,
 width 0.5 rad); ξ_c: 5⁴ grid over q ∈ [−1.5, 1.5]², q̇ ∈ [−4, 4]² rad/s (625 centres,
 widths 0.75 rad, 2 rad/s) — the range the paper's reference and initial state visit.
-For larger arms :meth:`DNNController.for_box` places Latin-hypercube centres (stated count).
+For larger arms :meth:`DNNController.for_box` places Latin-hypercube centres (stated count) over
+the box it is given (the suite's: the reference tube of :mod:`nfdi.study.dnn_rule`).
 
 Λ is not the DNF controller's diag(23, 25): with it this law diverges within 0.3 s on the
 paper's start at δ = 20 ms *and* at 1 ms (the adaptation gain grows with ‖q̈_r‖² = ‖q̈_d + Λ ė‖²).
@@ -42,7 +47,7 @@ __all__ = ["DNN_DIAGNOSTIC_KEYS", "LAW_VERSION", "DNNController"]
 #: Version of this law: bump it when a change can alter a run (the equations, a default, the
 #: numerics, what it records); saved runs of another version are re-run on resume.
 #: tests/test_law_versions.py fails when this module's sources change and it does not.
-LAW_VERSION = 1
+LAW_VERSION = 2
 
 DNN_DIAGNOSTIC_KEYS = ("r_f", "u_nn", "u_fb", "u_robust", "D_hat_norm", "C_hat_norm",
                        "G_hat_norm")
@@ -60,7 +65,8 @@ class DNNController(Controller):
         K: K, feedback gain on r_f (N·m·s/rad), scalar or (n,).
         k_s: k_s, robust gain (N·m), ≥ 0, scalar or (n,).
         eps: ε of the smooth sign tanh(r_f / ε) (rad/s).
-        gamma_D, gamma_C, gamma_G: Γ_D, Γ_C, Γ_G (the paper: 13, 12, 25).
+        gamma_D, gamma_C, gamma_G: Γ_D, Γ_C, Γ_G ≥ 0 (the paper: 13, 12, 25), each a scalar
+            or one rate per joint (n,) (the row k of D̂, Ĉ, Ĝ it updates).
         name: label.
     """
 
@@ -75,9 +81,9 @@ class DNNController(Controller):
         K: Any = 30.0,
         k_s: Any = 5.0,
         eps: float = 0.05,
-        gamma_D: float = 13.0,
-        gamma_C: float = 12.0,
-        gamma_G: float = 25.0,
+        gamma_D: Any = 13.0,
+        gamma_C: Any = 12.0,
+        gamma_G: Any = 25.0,
         name: str = "dnn",
     ) -> None:
         self.n = int(n)
@@ -94,10 +100,9 @@ class DNNController(Controller):
         if not (np.isfinite(eps) and eps > 0):
             raise ConfigError(f"eps (ε of the smooth sign) must be > 0, got {eps}")
         self.eps = float(eps)
-        for label, g in (("gamma_D", gamma_D), ("gamma_C", gamma_C), ("gamma_G", gamma_G)):
-            if not (np.isfinite(g) and g >= 0):
-                raise ConfigError(f"{label} must be finite and ≥ 0, got {g}")
-        self.gamma_D, self.gamma_C, self.gamma_G = float(gamma_D), float(gamma_C), float(gamma_G)
+        self.gamma_D = _rate("gamma_D", gamma_D, self.n)  # Γ_D
+        self.gamma_C = _rate("gamma_C", gamma_C, self.n)  # Γ_C
+        self.gamma_G = _rate("gamma_G", gamma_G, self.n)  # Γ_G
         self.name = name
         self.reset(np.zeros(2 * self.n), np.zeros(2 * self.n))
 
@@ -177,9 +182,9 @@ class DNNController(Controller):
         u_rob = self.k_s * np.tanh(r / self.eps)
         u = u_nn + u_fb + u_rob
         d = self.delta
-        self.theta += (d * self.gamma_D) * np.multiply.outer(np.outer(r, a_r), xi)
-        self.alpha += (d * self.gamma_C) * np.multiply.outer(np.outer(r, v_r), xc)
-        self.beta += (d * self.gamma_G) * np.outer(r, xi)
+        self.theta += _by_row(d * self.gamma_D, 3) * np.multiply.outer(np.outer(r, a_r), xi)
+        self.alpha += _by_row(d * self.gamma_C, 3) * np.multiply.outer(np.outer(r, v_r), xc)
+        self.beta += _by_row(d * self.gamma_G, 2) * np.outer(r, xi)
         self._diag = {"r_f": r, "u_nn": u_nn, "u_fb": u_fb, "u_robust": u_rob,
                       "D_hat_norm": float(np.sqrt(np.sum(D_hat * D_hat))),
                       "C_hat_norm": float(np.sqrt(np.sum(C_hat * C_hat))),
@@ -195,8 +200,33 @@ class DNNController(Controller):
         return {
             "name": self.name, "kind": "dnn", "delta": self.delta,
             "lam": self.lam.tolist(), "K": self.K.tolist(), "k_s": self.k_s.tolist(),
-            "eps": self.eps, "gamma_D": self.gamma_D, "gamma_C": self.gamma_C,
-            "gamma_G": self.gamma_G, "layer_q": self.layer_q.to_json(),
+            "eps": self.eps, "gamma_D": _json_rate(self.gamma_D),
+            "gamma_C": _json_rate(self.gamma_C), "gamma_G": _json_rate(self.gamma_G),
+            "layer_q": self.layer_q.to_json(),
             "layer_qv": self.layer_qv.to_json(), "weight_init": "zero",
             "discretization": "forward Euler at delta, ZOH torque",
         }
+
+
+def _rate(label: str, value: Any, n: int) -> float | np.ndarray:
+    """A learning rate ≥ 0: a float when scalar (the paper's), else one per joint (n,)."""
+    if np.ndim(value) == 0:
+        g = float(value)
+        if not (np.isfinite(g) and g >= 0):
+            raise ConfigError(f"{label} must be finite and ≥ 0, got {value}")
+        return g
+    g = per_joint(label, value, n, lo=-np.inf)
+    if np.any(g < 0):
+        raise ConfigError(f"{label} must be ≥ 0 on every joint, got {g.tolist()}")
+    return g
+
+
+def _by_row(rate: float | np.ndarray, ndim: int) -> float | np.ndarray:
+    """δ Γ shaped to scale row k of a weight array of ``ndim`` axes (a scalar stays one)."""
+    if np.ndim(rate) == 0:
+        return rate
+    return np.reshape(rate, (-1,) + (1,) * (ndim - 1))
+
+
+def _json_rate(rate: float | np.ndarray) -> float | list[float]:
+    return rate if np.ndim(rate) == 0 else rate.tolist()

@@ -23,7 +23,12 @@ the peak velocity of the soft start's quintic blend of that error over T_s = 0.5
 (``nfdi.study.setup.SOFT_START``). On the suite's sine (q_c ± a, a ≤ 0.3 rad at 1 rad/s) the
 tube is q_c ± (a + 0.1) rad, ±(a + 0.375) rad/s; the tuning reference (a ≤ 0.2 rad at
 1.7 rad/s, :func:`nfdi.bench.tuning.tuning_reference`, the same centre) lies inside it. Without
-a reference the tube is the state box (the former rule).
+a reference the tube is the state box (the former rule). Widths: the grid spacing on a
+two-joint arm (7 × 7, 5⁴ grids as the paper's); on 6–7 joints (512 Latin-hypercube centres per
+layer) the spacing side / 512^{1/d} stretched until every point of the tube lies within one
+width of a centre (``lhs_widths="cover"``, :meth:`~nfdi.control.baselines.RBFLayer.covering`:
+×1.4–1.7 — at the bare spacing a point of the 12-D (q, q̇) tube is up to 1.7 widths from every
+centre and its features are at most e^{-2.9}).
 
 **Γ per joint.** Γ_X,l = Γ_X⁰ m_l (ω₀/ω̄)^p (Γ⁰ = the paper's 13, 12, 25; p = 4, 4, 1;
 ω₀ = 5 rad/s its Λ; ω̄ the mean scaled bandwidth): the rate of row l of D̂, Ĉ and of Ĝ_l, in
@@ -123,4 +128,4 @@ def dnn_gains(arm: ArmScales, w: np.ndarray, rates: float | None = None) -> dict
     k_s = np.minimum(DNN_KS_PER_EFFORT * effort, 0.5 * DNN_EPS * K)
     tube = tuple(tuple(float(f"{v:.4g}") for v in side) for side in reference_tube(arm))
     return {"lam": w, "K": K, "k_s": k_s, "eps": DNN_EPS,
-            "gamma_D": g_d, "gamma_C": g_c, "gamma_G": g_g, "tube": tube}
+            "gamma_D": g_d, "gamma_C": g_c, "gamma_G": g_g, "tube": tube, "lhs_widths": "cover"}

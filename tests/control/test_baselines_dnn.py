@@ -133,3 +133,23 @@ def test_rates_per_joint_scale_each_row():
                                       per_joint.step(k, x, xd_k, xd_k1, qdd))
     with pytest.raises(ConfigError, match="gamma_G must be ≥ 0 on every joint"):
         DNNController.two_link(0.02, gamma_G=(1.0, -1.0))
+
+
+def test_covering_widths_put_every_probe_within_one_width():
+    """RBFLayer.covering: the Latin-hypercube centres, widths κ × spacing (κ ≥ 1) with every
+    probe point within one width of a centre, and the smallest such κ (one probe at exactly
+    one width)."""
+    from scipy.stats import qmc
+
+    lo, hi = -np.ones(12), np.ones(12)
+    plain = RBFLayer.latin_hypercube(lo, hi, 128, seed=3)
+    cover = RBFLayer.covering(lo, hi, 128, seed=3, probes=512)
+    np.testing.assert_array_equal(cover.centres, plain.centres)
+    kappa = cover.widths / plain.widths
+    assert np.all(kappa > 1.0) and np.ptp(kappa) < 1e-12
+    probes = qmc.scale(qmc.LatinHypercube(d=12, seed=4).random(512), lo, hi)
+    dist = np.sqrt((((probes[:, None] - cover.centres[None]) / cover.widths) ** 2).sum(-1))
+    np.testing.assert_allclose(dist.min(axis=1).max(), 1.0, rtol=1e-9)
+    with pytest.raises(ConfigError, match="lhs_widths"):
+        DNNController.for_box(0.002, -np.ones(6), np.ones(6), -np.ones(6), np.ones(6),
+                              lhs_widths="wide")

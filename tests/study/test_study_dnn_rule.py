@@ -47,8 +47,10 @@ def test_tube_holds_test_and_tuning_references(ur5_arm):
 
 
 def test_centres_lie_in_the_tube_and_cover_it(ur5_arm):
-    """Every centre lies in the tube, and every tube sample (the reference's states and
-    uniform points of the tube) has a centre within one width (the spacing) on every axis."""
+    """Every centre lies in the tube, its widths are the spacing side / 512^{1/d} stretched
+    (κ ≥ 1), and every tube sample (the reference's states, uniform points of the tube) lies
+    within one width of a centre: on every axis, and in the Gaussian's own distance up to 5 %
+    (the widths cover 2048 probe points exactly; these are other points)."""
     tube = np.array(ur5_arm.gains("dnn")["tube"])
     ctrl = ur5_arm.controller("dnn")
     n = ur5_arm.robot.n
@@ -60,10 +62,14 @@ def test_centres_lie_in_the_tube_and_cover_it(ur5_arm):
         c, w = layer.centres, layer.widths
         assert layer.size == 512 and layer.dim in (n, 2 * n)
         assert np.all(c >= lo - 1e-12) and np.all(c <= hi + 1e-12)
-        np.testing.assert_allclose(w, (hi - lo) / 512 ** (1 / lo.size))
+        kappa = w / ((hi - lo) / 512 ** (1 / lo.size))
+        np.testing.assert_allclose(kappa, kappa[0])
+        assert 1.0 <= kappa[0] < 2.0
         samples = np.vstack([path, lo + (hi - lo) * rng.random((300, lo.size))])
-        cheb = (np.abs(samples[:, None, :] - c[None]) / w).max(axis=2)  # in widths
-        assert cheb.min(axis=1).max() <= 1.0
+        scaled = np.abs(samples[:, None, :] - c[None]) / w  # distances in widths
+        assert scaled.max(axis=2).min(axis=1).max() <= 1.0
+        assert np.sqrt((scaled**2).sum(axis=2)).min(axis=1).max() <= 1.05
+        assert layer(path[0]).max() >= np.exp(-1.0)
 
 
 def test_gamma_per_joint_in_proportion_to_inertia(ur5_arm):

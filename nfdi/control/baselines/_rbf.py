@@ -5,7 +5,10 @@ w_d per input dimension. Centres sit on a full grid over a box (small inputs: th
 arm's q ∈ R², (q, q̇) ∈ R⁴) or at a scrambled Latin-hypercube sample of the box
 (``scipy.stats.qmc``) when a grid is out of reach (a 6–7-joint arm's (q, q̇) ∈ R¹²).
 Grid widths equal the grid spacing (neighbours overlap at e⁻¹); Latin-hypercube widths are
-the box side divided by N^{1/d}, the spacing a grid of the same count would have.
+the box side divided by N^{1/d}, the spacing a grid of the same count would have, or — with
+:meth:`RBFLayer.covering` — that spacing stretched by κ ≥ 1 until every probe point of the box
+lies within one width of a centre (ξ ≥ e⁻¹ somewhere, as on a grid): in 6–14 dimensions
+512 centres leave points 1.4–1.7 spacings from the nearest one.
 """
 
 from __future__ import annotations
@@ -17,7 +20,10 @@ from scipy.stats import qmc
 
 from nfdi.errors import ConfigError, ShapeError, WrongShapeError
 
-__all__ = ["RBFLayer"]
+__all__ = ["COVER_PROBES", "RBFLayer"]
+
+#: Probe points of :meth:`RBFLayer.covering`.
+COVER_PROBES = 2048
 
 
 @dataclass(frozen=True)
@@ -100,6 +106,21 @@ class RBFLayer:
         sample = qmc.LatinHypercube(d=lo.size, seed=seed).random(int(count))
         centres = qmc.scale(sample, lo, hi)
         return cls(centres, (hi - lo) / float(count) ** (1.0 / lo.size), "lhs")
+
+    @classmethod
+    def covering(cls, lower: np.ndarray, upper: np.ndarray, count: int, seed: int = 0,
+                 probes: int = COVER_PROBES) -> RBFLayer:
+        """:meth:`latin_hypercube` centres with widths κ (upper − lower) / count^{1/d}, κ ≥ 1 the
+        largest distance, in those spacings, from a probe point to its nearest centre
+        (``probes`` Latin-hypercube points of the box, seed ``seed + 1``): every probe lies
+        within one width of a centre."""
+        layer = cls.latin_hypercube(lower, upper, count, seed)
+        lo, hi = _box(lower, upper)
+        z = qmc.scale(qmc.LatinHypercube(d=lo.size, seed=seed + 1).random(int(probes)), lo, hi)
+        a, c = z / layer.widths, layer.centres / layer.widths
+        sq = (a * a).sum(axis=1)[:, None] + (c * c).sum(axis=1)[None] - 2.0 * a @ c.T
+        kappa = max(1.0, float(np.sqrt(max(sq.min(axis=1).max(), 0.0))))
+        return cls(layer.centres, layer.widths * kappa, "lhs")
 
     def to_json(self) -> dict:
         """Summary for a controller's config (count, layout, widths, box)."""

@@ -121,22 +121,29 @@ class DNNController(Controller):
         lhs_count: int = 512,
         lhs_seed: int = 0,
         max_grid: int = 5000,
+        lhs_widths: str = "spacing",
         **kwargs: Any,
     ) -> DNNController:
         """Centres over the state box: a grid when it has ≤ ``max_grid`` centres, else LHS.
 
         ξ(q) gets ``grid_q``ⁿ grid centres (or ``lhs_count`` Latin-hypercube ones), ξ_c(q, q̇)
         ``grid_qv``²ⁿ (or ``lhs_count``). For the two-link arm: 49 and 625 grid centres; for a
-        6- or 7-joint arm both layers are Latin-hypercube samples of ``lhs_count`` centres.
+        6- or 7-joint arm both layers are Latin-hypercube samples of ``lhs_count`` centres,
+        their widths the spacing side / N^{1/d} (``lhs_widths="spacing"``) or that spacing
+        stretched until every point of the box lies within one width of a centre
+        (``"cover"``: :meth:`RBFLayer.covering`, the gain rule's).
         """
+        if lhs_widths not in ("spacing", "cover"):
+            raise ConfigError(f"lhs_widths must be 'spacing' or 'cover', got {lhs_widths!r}")
+        lhs = RBFLayer.covering if lhs_widths == "cover" else RBFLayer.latin_hypercube
         ql, qu = np.asarray(q_lower, float), np.asarray(q_upper, float)
         vl, vu = np.asarray(v_lower, float), np.asarray(v_upper, float)
         n = ql.size
         xl, xu = np.concatenate([ql, vl]), np.concatenate([qu, vu])
         lq = (RBFLayer.grid(ql, qu, grid_q) if grid_q**n <= max_grid
-              else RBFLayer.latin_hypercube(ql, qu, lhs_count, lhs_seed))
+              else lhs(ql, qu, lhs_count, lhs_seed))
         lqv = (RBFLayer.grid(xl, xu, grid_qv) if grid_qv ** (2 * n) <= max_grid
-               else RBFLayer.latin_hypercube(xl, xu, lhs_count, lhs_seed + 1))
+               else lhs(xl, xu, lhs_count, lhs_seed + 1))
         return cls(n, delta, lq, lqv, **kwargs)
 
     @classmethod

@@ -10,8 +10,8 @@ The paper's two-link DNN does not come from here: its hand-tuned preset
 paper's scalar Γ.
 
 **Tube.** The RBF centres cover the states the reference visits, not the whole state box (over
-a 2π-rad joint range, 512 Latin-hypercube centres are ~2 rad wide and every feature is nearly
-constant along a 0.6-rad path):
+UR5's 4π-rad joint ranges, 512 Latin-hypercube centres are 4.4 rad wide and every feature
+changes by about 13 % along its 0.6-rad path):
 
     q ∈ [min q_d − μ_q, max q_d + μ_q],   q̇ ∈ [min q̇_d − μ_v, max q̇_d + μ_v]
 

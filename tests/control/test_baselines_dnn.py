@@ -48,9 +48,9 @@ def test_for_box_uses_lhs_beyond_grid_reach():
     assert u.shape == (6,) and np.all(np.isfinite(u))
 
 
-def test_weight_update_sign_reduces_error():
-    """One update changes τ at the same state by a positive multiple of r_f (the error)."""
-    c = DNNController.two_link(0.02)
+def _one_update(c):
+    """(u(1) − u(0) at the same state, the law's δ (Γ_D ξᵀξ q̈_rᵀq̈_r + Γ_C ξ_cᵀξ_c q̇_rᵀq̇_r +
+    Γ_G ξᵀξ) r_f per joint, r_f) for controller ``c`` (its rates scalar or per joint)."""
     x, xd_k, xd_k1, qdd = _state()
     c.reset(x, xd_k)
     u0 = c.step(0, x, xd_k, xd_k1, qdd)
@@ -62,8 +62,14 @@ def test_weight_update_sign_reduces_error():
     xi, xc = c.layer_q(x[:n]), c.layer_qv(x)
     gain = c.delta * (c.gamma_D * (xi @ xi) * (a_r @ a_r) + c.gamma_C * (xc @ xc) * (v_r @ v_r)
                       + c.gamma_G * (xi @ xi))
-    np.testing.assert_allclose(u1 - u0, gain * r, rtol=1e-12)
-    assert np.all((u1 - u0) * r > 0)
+    return u1 - u0, gain * r, r
+
+
+def test_weight_update_sign_reduces_error():
+    """One update changes τ at the same state by a positive multiple of r_f (the error)."""
+    du, expected, r = _one_update(DNNController.two_link(0.02))
+    np.testing.assert_allclose(du, expected, rtol=1e-12)
+    assert np.all(du * r > 0)
 
 
 def test_weight_update_one_step_reduces_plant_error(two_link):
@@ -108,22 +114,14 @@ def test_rates_per_joint_scale_each_row():
     """Γ per joint updates row k of D̂, Ĉ, Ĝ at Γ_k: the change of τ_k at the same state is
     δ (Γ_D,k ξᵀξ q̈_rᵀq̈_r + Γ_C,k ξ_cᵀξ_c q̇_rᵀq̇_r + Γ_G,k ξᵀξ) r_f,k; equal rates per joint
     give the scalar law's torques bit for bit."""
-    x, xd_k, xd_k1, qdd = _state()
     rates = {"gamma_D": (13.0, 1.3), "gamma_C": (12.0, 0.6), "gamma_G": (25.0, 5.0)}
     c = DNNController.two_link(0.02, **rates)
-    c.reset(x, xd_k)
-    u0 = c.step(0, x, xd_k, xd_k1, qdd)
-    u1 = c.step(1, x, xd_k, xd_k1, qdd)
-    n, lam = 2, c.lam
-    e, ed = xd_k[:n] - x[:n], xd_k[n:] - x[n:]
-    r = ed + lam * e
-    v_r, a_r = xd_k[n:] + lam * e, qdd + lam * ed
-    xi, xc = c.layer_q(x[:n]), c.layer_qv(x)
-    g = {k: np.array(v) for k, v in rates.items()}
-    gain = c.delta * (g["gamma_D"] * (xi @ xi) * (a_r @ a_r)
-                      + g["gamma_C"] * (xc @ xc) * (v_r @ v_r) + g["gamma_G"] * (xi @ xi))
-    np.testing.assert_allclose(u1 - u0, gain * r, rtol=1e-12)
+    for key, value in rates.items():
+        np.testing.assert_array_equal(getattr(c, key), value)
+    du, expected, _ = _one_update(c)
+    np.testing.assert_allclose(du, expected, rtol=1e-12)
     assert c.config()["gamma_D"] == [13.0, 1.3]
+    x, xd_k, xd_k1, qdd = _state()
     scalar, per_joint = DNNController.two_link(0.02), DNNController.two_link(
         0.02, gamma_D=(13.0, 13.0), gamma_C=(12.0, 12.0), gamma_G=(25.0, 25.0))
     for ctrl in (scalar, per_joint):

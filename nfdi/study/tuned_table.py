@@ -9,8 +9,8 @@ The table ships with nfdi as the package data file ``nfdi/study/tuned_gains.json
      "tuned": {arm: {controller: {"scale": s_c, "score": rad, "meets": bool, "delta": s,
                                   "source": i}}}}
 
-An entry of a controller with a second tuned knob (``pid-g``, ``ct-i``, ``ct-dob``, ``tdc``,
-``smc``: :data:`nfdi.study.gain_rule.SECOND_AXIS`) also has ``"axis"``: the knob's value.
+An entry written by a search with a second tuned knob (every family of
+:data:`nfdi.study.gain_rule.SECOND_AXIS`) also has ``"axis"``: the knob's value.
 
 ``tuned[arm][controller]`` is one search's answer: the scale s_c, its tuning score (the mean
 RMS error after 1 s, rad; null when every candidate diverged), whether it meets the tracking

@@ -31,8 +31,13 @@ def test_retune_writes_the_table_and_with_the_flag_the_package_data(tmp_path, mo
     assert entry["axis"] == search["axis"] and search["axis_name"] == "zeta"  # K_d = 2ζ m ω
     assert search["candidate_count"] == len(search["candidates"]) == 32
     assert len(search["candidate_values"]["zeta"]) == 4
+    def others(entries):  # every entry but the one searched
+        return {(a, c): e for a, ctrls in entries.items() for c, e in ctrls.items()
+                if (a, c) != ("two_link", "pd-g")}
+
     old = tuned_table.tuned_entries(TUNED_TABLE)
-    assert {a: c for a, c in tuned_table.tuned_entries(table).items() if a != "two_link"} == old
+    assert others(tuned_table.tuned_entries(table)) == others(old)
+    assert len(others(old)) > 0
 
 
 def test_write_package_data_needs_a_source_checkout(tmp_path, monkeypatch, capsys):

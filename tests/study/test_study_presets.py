@@ -12,19 +12,20 @@ from nfdi.study.setup import ArmSetup
 
 #: presets_digest of the gain presets (rounded to 4 significant digits before they are hashed):
 #: the two-link baselines' as at 1fc8a32, when the table was the Python literal TUNED of
-#: presets.py (hand-tuned, unchanged since); the others as the safe-defaults rule and its
-#: re-tuned table give them (docs/src/theory.md §9.2; two_link's dnf: DNFGains.tuned() with
-#: the after_clip field).
+#: presets.py (hand-tuned, unchanged since); the others as the safe-defaults rule and the
+#: table of the final 8 × 4 search (nfdi/study/tuned_gains.json's sources 87ace86 and df4d087)
+#: give them (docs/src/theory.md §9.2; two_link's dnf: DNFGains.tuned() with the after_clip
+#: field).
 MAIN_DIGESTS = {
     ("two_link", "dnf"): "ea67db55a3d1e525",
     ("two_link", "pd-g"): "278794ab347fb5fb",
     ("two_link", "slotine-li"): "16decb88caa372aa",
     ("two_link", "dnn"): "2d2cde5d87d37f57",
-    ("ur5", "dnf"): "75803b47aed59323",
-    ("ur5", "ct-exact"): "533e2dc84b2a89ee",
-    ("ur5", "ct-perturbed"): "533e2dc84b2a89ee",
-    ("panda", "slotine-li"): "48fd1600074f7f30",
-    ("so100", "dnf"): "2427d21b4fea7762",
+    ("ur5", "dnf"): "5a3d277a041aabb7",
+    ("ur5", "ct-exact"): "812a86099f2533d9",
+    ("ur5", "ct-perturbed"): "812a86099f2533d9",
+    ("panda", "slotine-li"): "0b64da06e2b8c44f",
+    ("so100", "dnf"): "474d657a680e6c18",
 }
 
 
@@ -72,7 +73,7 @@ def test_presets_digest_is_the_one_of_the_python_literal(arms, arm, controller):
 def test_shipped_table_names_its_provenance():
     """Every entry has a positive scale and cites a source with its command, commit and date."""
     assert TUNED_TABLE["format"] == tuned_table.FORMAT
-    assert set(TUNED) == {"ur5", "ur10", "panda", "kinova", "xarm7", "z1", "so100"}
+    assert set(TUNED) == {"ur5", "ur10", "panda", "kinova", "xarm7", "z1", "so100", "two_link"}
     for ctrls in TUNED_TABLE["tuned"].values():
         for entry in ctrls.values():
             source = TUNED_TABLE["sources"][entry["source"]]
@@ -101,7 +102,8 @@ def test_merge_replaces_the_retuned_entries_only():
     assert entries["ur5"]["dnf"]["scale"] == 0.5 and entries["my_arm"]["pd-g"]["score"] is None
     assert entries["ur5"]["dnn"] == TUNED["ur5"]["dnn"]
     assert merged["sources"][merged["tuned"]["ur5"]["dnf"]["source"]] == source
-    assert merged["sources"][merged["tuned"]["ur5"]["dnn"]["source"]] == TUNED_TABLE["sources"][0]
+    dnn_source = TUNED_TABLE["sources"][TUNED_TABLE["tuned"]["ur5"]["dnn"]["source"]]
+    assert merged["sources"][merged["tuned"]["ur5"]["dnn"]["source"]] == dnn_source
     everything = {a: dict(c) for a, c in TUNED.items()}
     assert tuned_table.merge(merged, everything, source)["sources"] == [source]
     assert list(merged["tuned"])[-1] == "my_arm"  # new arms follow the old ones

@@ -178,6 +178,13 @@ class CppDNFController(Controller):
         code = self._lib.nfdi_dnf_velocity_estimate(self._handle, _ptr(v), _ptr(d), self.n)
         return None if code != 0 else (v, d)
 
+    def predicted_state(self) -> np.ndarray | None:
+        """x̌(k) (2n) of the library's latency predictor for the last step taken, or None when
+        its DNF runs none (docs/src/theory.md §9.10)."""
+        out = np.empty(2 * self.n)
+        code = self._lib.nfdi_dnf_predicted_state(self._handle, _ptr(out), out.size)
+        return None if code != 0 else out
+
     def diagnostics(self) -> dict[str, Any]:
         """p, h, sector_hit, learning_frozen, realigned, premise_clipped, outside_box of the
         last step."""

@@ -9,9 +9,13 @@ docs/src/deploy.md:
   field of ``DNFGains.to_dict()`` and the resolved per-joint values (Λ, r_0, r, η, a, α_M, δ),
   the sector model's antecedents (rule structure, premise set, premise bounds, state box), the
   priors M_i^0, A_i^0, b_i^0 and the weights W_0 and Ŵ(0) as arrays (Ŵ(0) as the controller's
-  reset makes it: numpy's generator is not reproduced in C++);
+  reset makes it: numpy's generator is not reproduced in C++), and the extensions the DNF
+  runs (``velocity_estimate``, ``predictor``: null when it does not, else their settings and
+  the robot their own model runs on, with its per-body inertias and fingerprint);
 - ``robot.urdf``: the checked URDF text the robot was built from (``Robot.urdf_xml``:
-  continuous joints already revolute), its SHA-256 in ``dnf.json``.
+  continuous joints already revolute), its SHA-256 in ``dnf.json``; ``observer.urdf`` and
+  ``predictor.urdf`` the URDF text of the velocity estimate's and the latency predictor's robot
+  when the DNF runs them.
 
 Floats are written by ``repr`` (the shortest text that reads back to the same double), so the C
 library reads every number bit for bit.
@@ -31,7 +35,8 @@ import numpy as np
 from nfdi.control.dnf import LAW_VERSION, DNFController
 from nfdi.errors import ConfigError, SerializationError
 
-__all__ = ["DATA_FILE", "EXTENSIONS", "FORMAT", "FORMAT_VERSION", "URDF_FILE", "data_document",
+__all__ = ["DATA_FILE", "EXTENSIONS", "FORMAT", "FORMAT_VERSION", "OBSERVER_URDF_FILE",
+           "PREDICTOR_URDF_FILE", "URDF_FILE", "data_document",
            "loop_effort_limit", "write_data_directory"]
 
 FORMAT = "nfdi.deploy.dnf"
@@ -56,39 +61,58 @@ def _limits(values: Any) -> list[float | None]:
     return [float(v) if np.isfinite(v) else None for v in np.asarray(values, dtype=float)]
 
 
-#: The DNF's extensions beyond the paper's law that the data file has a field for: the
-#: velocity estimate (theory.md §9.9: an extended-state observer on a robot model, no loop
-#: latency) is implemented; ``predictor`` is reserved (null: the C library refuses any other
-#: value, by the field's name).
+#: The DNF's extensions beyond the paper's law that the data file has a field for (null: not
+#: run): the velocity estimate (theory.md §9.9: an extended-state observer on a robot model,
+#: no loop latency) and the latency predictor (theory.md §9.10: the state predictor on a robot
+#: model).
 EXTENSIONS = ("velocity_estimate", "predictor")
+#: The URDF text of the latency predictor's robot (as the observer's: the arm's URDF; its
+#: perturbed inertias are in ``dnf.json``).
+PREDICTOR_URDF_FILE = "predictor.urdf"
 
 
-def _unwrap(controller: Any) -> tuple[Any, Any]:
-    """(the DNFController, its VelocityEstimating or None); refuses the other wrappers."""
-    from nfdi.control.own_model import RobotModel
+def _unwrap(controller: Any) -> tuple[Any, Any, Any]:
+    """(the DNFController, its VelocityEstimating or None, its Predicting or None): the DNF
+    behind its velocity estimate (outermost) and its latency predictor, each optional; refuses
+    the other wrappers and the models the C++ library does not run."""
+    from nfdi.control.latency_predictor import Predicting
     from nfdi.control.velocity_estimate import VelocityEstimating
 
-    if type(controller) is VelocityEstimating and isinstance(controller.inner, DNFController):
+    estimating = predicting = None
+    if type(controller) is VelocityEstimating:
         if controller.latency != 0.0:
             raise ConfigError(
                 f"the DNF's velocity estimate is aligned to a loop latency of "
                 f"{controller.latency} s: the C++ library implements the estimate without "
-                f"latency and not the latency predictor; deploy the DNF without a latency")
-        if not isinstance(controller.observer.model, RobotModel):
-            raise ConfigError(
-                f"the DNF's velocity estimate runs on {controller.observer.model.label!r} "
-                f"({type(controller.observer.model).__name__}): the C++ library runs it on a "
-                f"robot model only (velocity_estimate={{'model': 'robot'}}, the default with "
-                f"physical priors)")
-        return controller.inner, controller
-    if any(isinstance(getattr(controller, attr, None), DNFController)
-           for attr in ("inner", "controller", "wrapped")):
+                f"latency (and the latency predictor without an estimate); deploy the DNF "
+                f"with one of the two")
+        _check_robot_model(controller.observer.model, "velocity estimate",
+                           "velocity_estimate={'model': 'robot'}")
+        estimating, controller = controller, controller.inner
+    if type(controller) is Predicting:
+        _check_robot_model(controller.predictor.model, "latency predictor",
+                           "latency_model='robot'")
+        predicting, controller = controller, controller.inner
+    if type(controller) is not DNFController and any(
+            isinstance(getattr(controller, attr, None), DNFController)
+            for attr in ("inner", "controller", "wrapped")):
         raise ConfigError(
-            f"the controller is a {type(controller).__name__} around the DNF (a latency "
-            f"predictor?): the C++ library implements the DNF law and its velocity estimate "
-            f"(format version {FORMAT_VERSION} reserves the field 'predictor' as null); "
-            f"deploy the DNF without it")
-    return controller, None
+            f"the controller is a {type(controller).__name__} around the DNF: the C++ library "
+            f"implements the DNF law, its velocity estimate and its latency predictor; deploy "
+            f"the DNF without it")
+    return controller, estimating, predicting
+
+
+def _check_robot_model(model: Any, what: str, option: str) -> None:
+    """ConfigError unless the ``what``'s own model is a robot (the C++ library runs no rule
+    model)."""
+    from nfdi.control.own_model import RobotModel
+
+    if not isinstance(model, RobotModel):
+        raise ConfigError(
+            f"the DNF's {what} runs on {model.label!r} ({type(model).__name__}): the C++ "
+            f"library runs it on a robot model only ({option}, the default with physical "
+            f"priors)")
 
 
 def _check_controller(controller: Any) -> None:
@@ -114,27 +138,45 @@ def _robot_urdf(robot: Any, urdf_file: str) -> dict[str, Any]:
                               for name, pos in robot.locked_joint_positions.items()]}
 
 
-def _estimate_document(estimating: Any, robot: Any) -> dict[str, Any]:
-    """``velocity_estimate`` of ``dnf.json``: the observer's bandwidth and gains and its robot
-    (URDF text, locked joints, every body's inertia: mass, centre of mass, 3 × 3 inertia about
-    it, as the Robot holds them in memory, and its fingerprint)."""
-    observer = estimating.observer
-    model_robot = observer.model.robot
+def _own_robot_document(model: Any, robot: Any, urdf_file: str, what: str) -> dict[str, Any]:
+    """``model`` of a velocity estimate or a latency predictor: its kind and label and its
+    robot (URDF text, locked joints, every body's inertia: mass, centre of mass, 3 × 3 inertia
+    about it, as the Robot holds them in memory, and its fingerprint)."""
+    model_robot = model.robot
     if model_robot.urdf_xml != robot.urdf_xml or list(model_robot.joint_names) != list(
             robot.joint_names):
         raise ConfigError(
-            f"the velocity estimate's robot '{model_robot.name}' is not built from the DNF's "
-            f"URDF (the C++ library carries one URDF text per data directory)")
+            f"the {what}'s robot '{model_robot.name}' is not built from the DNF's URDF (the "
+            f"C++ library builds it from the DNF's URDF text and the file's inertias)")
     inertias = [[float(body.mass), *np.asarray(body.lever, dtype=float).tolist(),
                  *np.asarray(body.inertia, dtype=float).ravel().tolist()]
                 for body in list(model_robot.model.inertias)[1:]]
+    return {"kind": type(model).__name__, "label": model.label, "name": model_robot.name,
+            "fingerprint": model_robot.fingerprint, **_robot_urdf(model_robot, urdf_file),
+            "inertias": _array(inertias)}
+
+
+def _estimate_document(estimating: Any, robot: Any) -> dict[str, Any]:
+    """``velocity_estimate`` of ``dnf.json``: the observer's bandwidth and gains and its robot
+    (:func:`_own_robot_document`)."""
+    observer = estimating.observer
     l1, l2, l3 = observer.gains
     return {"kind": "extended-state observer", "bandwidth": observer.bandwidth,
             "gains": [l1, l2, l3], "torque_latency": estimating.latency,
-            "model": {"kind": type(observer.model).__name__, "label": observer.model.label,
-                      "name": model_robot.name, "fingerprint": model_robot.fingerprint,
-                      **_robot_urdf(model_robot, OBSERVER_URDF_FILE),
-                      "inertias": _array(inertias)}}
+            "model": _own_robot_document(observer.model, robot, OBSERVER_URDF_FILE,
+                                         "velocity estimate")}
+
+
+def _predictor_document(predicting: Any, robot: Any) -> dict[str, Any]:
+    """``predictor`` of ``dnf.json``: the latency L the DNF is told, its split L = d δ + ρ, the
+    horizon and torques the prediction uses, and its robot (:func:`_own_robot_document`)."""
+    predictor = predicting.predictor
+    config = predictor.config()
+    return {"kind": config["kind"], "latency": predictor.latency,
+            "periods": predictor.periods, "remainder": predictor.remainder,
+            "horizon": config["horizon"], "torques": config["torques"],
+            "model": _own_robot_document(predictor.model, robot, PREDICTOR_URDF_FILE,
+                                         "latency predictor")}
 
 
 def _initial_weights(controller: DNFController) -> np.ndarray:
@@ -154,9 +196,10 @@ def data_document(controller: DNFController, *, effort_limit: Any = None) -> tup
     """The ``dnf.json`` document of ``controller`` and the URDF text it goes with.
 
     Args:
-        controller: nfdi's DNF controller (``DNFController``, not a subclass), or the DNF
+        controller: nfdi's DNF controller (``DNFController``, not a subclass), the DNF
             behind its velocity estimate (``VelocityEstimating``, on a robot model, no
-            latency: the DNF's default on an encoder that differences velocity).
+            latency: the DNF's default on an encoder that differences velocity), or behind
+            its latency predictor (``Predicting``, on a robot model: ``dnf+pred``).
         effort_limit: the effort limits (n,) the law is told; default the robot's URDF limits
             (inf: unlimited).
 
@@ -164,7 +207,7 @@ def data_document(controller: DNFController, *, effort_limit: Any = None) -> tup
         ConfigError: not a DNFController, or a robot whose modifications its URDF text lacks.
         SerializationError: premises that cannot be saved (user callables).
     """
-    controller, estimating = _unwrap(controller)
+    controller, estimating, predicting = _unwrap(controller)
     _check_controller(controller)
     model = controller.model
     robot = model.robot
@@ -216,7 +259,7 @@ def data_document(controller: DNFController, *, effort_limit: Any = None) -> tup
                     "W_start": _array(_initial_weights(controller))},
         "velocity_estimate": None if estimating is None else _estimate_document(estimating,
                                                                                  robot),
-        "predictor": None,
+        "predictor": None if predicting is None else _predictor_document(predicting, robot),
     }
     return doc, urdf
 
@@ -267,6 +310,8 @@ def write_data_directory(controller: DNFController, directory: str | Path, *,
     _atomic_write(out / URDF_FILE, urdf.encode("utf-8"))
     if doc["velocity_estimate"] is not None:
         _atomic_write(out / OBSERVER_URDF_FILE, urdf.encode("utf-8"))
+    if doc["predictor"] is not None:
+        _atomic_write(out / PREDICTOR_URDF_FILE, urdf.encode("utf-8"))
     text = json.dumps(doc, allow_nan=False, ensure_ascii=False, indent=None)
     _atomic_write(out / DATA_FILE, (text + "\n").encode("utf-8"))
     return out

@@ -66,6 +66,7 @@ _PROTOTYPES = {
     "nfdi_dnf_terms": (ctypes.c_int, [ctypes.c_void_p, _D, _D, _D, _D, _SIZE]),
     "nfdi_dnf_effort_limit": (ctypes.c_int, [ctypes.c_void_p, _D, _SIZE]),
     "nfdi_dnf_velocity_estimate": (ctypes.c_int, [ctypes.c_void_p, _D, _D, _SIZE]),
+    "nfdi_dnf_predicted_state": (ctypes.c_int, [ctypes.c_void_p, _D, _SIZE]),
 }
 _LOADED: dict[str, ctypes.CDLL] = {}
 

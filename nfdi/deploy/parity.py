@@ -103,22 +103,25 @@ def record_run(controller: Any, plant: Any, scenario: Any) -> RecordedRun:
                        np.array(rec.saturated, dtype=bool), effort, result)
 
 
-def parity_run(arm: str, scenario: str, seed: int, duration: float) -> tuple[Any, Any, Any, Any]:
+def parity_run(arm: str, scenario: str, seed: int, duration: float,
+               controller: str = "dnf") -> tuple[Any, Any, Any, Any]:
     """(arm setup, scenario, a fresh DNF controller, plant) of a run the parity is checked on:
     ``("two_link", "paper")`` is the paper's experiment 1 (its arm setup, δ = 20 ms); any
     other pair is the benchmark suite's run of the DNF (``nfdi.bench.suite``, e.g. ``("ur5",
-    "nominal")``, ``("panda", "initial-error")``) at the arm's default δ.
+    "nominal")``, ``("panda", "initial-error")``) at the arm's default δ. ``controller`` is
+    the registered name (``"dnf+pred"``: the DNF told the scenario's latency, behind its
+    latency predictor, theory.md §9.10).
     """
     if arm == "two_link" and scenario == "paper":
         from nfdi.study.setup import ArmSetup
 
         setup = ArmSetup.paper()
         sc = setup.scenario(duration, experiment=1, seed=seed)
-        return setup, sc, setup.controller("dnf", seed=seed, scenario=sc), setup.robot
+        return setup, sc, setup.controller(controller, seed=seed, scenario=sc), setup.robot
     from nfdi.bench.suite import BenchSpec, default_delta_of
     from nfdi.study.runner import build_run
 
-    spec = BenchSpec(arm, "dnf", scenario, seed, default_delta_of(arm), duration).run_spec()
+    spec = BenchSpec(arm, controller, scenario, seed, default_delta_of(arm), duration).run_spec()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", StateBoxWarning)  # a raw start's out-of-box notice
         return build_run(spec)
@@ -138,9 +141,17 @@ class ReplayParity:
         mismatches: steps at which a flag differs away from its switch (must be empty).
         near_switch: steps at which a flag differs with the Python value within 1e-12 of its
             switch (allowed, listed).
-        replay_exact: the replayed Python controller gave the recorded torques bit for bit.
+        replay_exact: the replayed Python controller gave the recorded torques bit for bit
+            (with ``shared_torque`` only required before the first torque the two told
+            differently: from there on the Python run leaves the recorded one).
         dv_estimate: with the velocity estimate (theory.md §9.9), max_k max_i |Δq̌̇_i(k)| /
             (1 + |q̌̇_i(k)|) (bound: the x̂ tolerance); 0 without.
+        dx_predicted: with the latency predictor (theory.md §9.10), max_k max_i |Δx̌_i(k)| /
+            (1 + |x̌_i(k)|) of the predicted state the law was handed (bound: the x̂
+            tolerance); 0 without.
+        shared_torque: the Python controller was told the torque the C library's loop
+            applies, clip(u_c) of the C++ command, instead of the recorded one
+            (:func:`replay_parity`).
     """
 
     steps: int
@@ -152,6 +163,8 @@ class ReplayParity:
     near_switch: dict[str, list[int]] = field(default_factory=dict)
     replay_exact: bool = True
     dv_estimate: float = 0.0
+    dx_predicted: float = 0.0
+    shared_torque: bool = False
 
     @property
     def ok(self) -> bool:
@@ -159,6 +172,7 @@ class ReplayParity:
         return (self.du <= TOLERANCES["u"] and self.dW <= TOLERANCES["W"]
                 and self.dx_hat <= TOLERANCES["x_hat"] and self.replay_exact
                 and self.dv_estimate <= TOLERANCES["x_hat"]
+                and self.dx_predicted <= TOLERANCES["x_hat"]
                 and not any(self.mismatches.values()))
 
     def summary(self) -> str:
@@ -167,7 +181,8 @@ class ReplayParity:
         near = sum(len(v) for v in self.near_switch.values())
         bad = sum(len(v) for v in self.mismatches.values())
         return (f"{self.steps} steps: |Δu| {self.du:.2e}, |ΔŴ| {self.dW:.2e}, "
-                f"|Δx̂| {self.dx_hat:.2e}, |Δq̌̇| {self.dv_estimate:.2e} (relative); flags set: "
+                f"|Δx̂| {self.dx_hat:.2e}, |Δq̌̇| {self.dv_estimate:.2e}, "
+                f"|Δx̌| {self.dx_predicted:.2e} (relative); flags set: "
                 f"{counts}; differing flags: {bad} ({near} near a switch)")
 
 
@@ -184,25 +199,33 @@ def _clip_margin(u: np.ndarray, effort: np.ndarray) -> float:
     return float(np.min(np.abs(np.abs(u[limited]) - effort[limited]) / effort[limited]))
 
 
-def replay_parity(python: Any, cpp: Any, run: RecordedRun) -> ReplayParity:
+def replay_parity(python: Any, cpp: Any, run: RecordedRun, *,
+                  shared_torque: bool = False) -> ReplayParity:
     """Step ``python`` (a DNFController) and ``cpp`` (a CppDNFController of the same data) on
     ``run``'s recorded inputs and compare them at every step (module docstring, part (a)).
 
     The Python controller is told what the loop applied (``notify_applied(u, saturated)``,
     recorded); the C library the torque the loop would apply to its own command
     (``notify_applied(clip(u_c))``), so that its saturation flag and its realignment are its
-    own. x̂ is compared after the notification (the realigned state the next step starts
-    from). Both are reset first at the run's x(0), x_d(0). BLAS
-    runs one thread, as in nfdi's loop (a multi-threaded BLAS call on the DNF's weights costs
-    up to 1000 × more on a busy machine).
+    own. With ``shared_torque`` the Python controller is told that same torque (and whether
+    it clipped the C++ command): the latency predictor's torque history is an input of the
+    step (theory.md §9.10), and the two then hold the same one. Without it each predictor
+    runs on its own torques, and a law whose prediction feeds its previous torque back with
+    a gain above 1 per period (ur5 with L = δ: ≈ 1.5) amplifies the torques' round-off
+    difference to O(1) within ~100 steps — so does the Python law alone, told its recorded
+    torque × (1 + 1e-14) (benchmarks/cpp_parity.py prints that drift). The saturation flag
+    compared is then the clip of the Python command. x̂ is compared after the notification
+    (the realigned state the next step starts from). Both are reset first at the run's x(0),
+    x_d(0). BLAS runs one thread, as in nfdi's loop (a multi-threaded BLAS call on the DNF's
+    weights costs up to 1000 × more on a busy machine).
     """
     from nfdi.sim.closed_loop import blas_thread_limit
 
     with blas_thread_limit(1):
-        return _replay(python, cpp, run)
+        return _replay(python, cpp, run, shared_torque)
 
 
-def _replay(python: Any, cpp: Any, run: RecordedRun) -> ReplayParity:
+def _replay(python: Any, cpp: Any, run: RecordedRun, shared: bool) -> ReplayParity:
     rp, effort, tol = run.replay, run.effort_limit, TOLERANCES["switch"]
     python.reset(rp.x[0], rp.xd[0])
     cpp.reset(rp.x[0], rp.xd[0])
@@ -210,14 +233,17 @@ def _replay(python: Any, cpp: Any, run: RecordedRun) -> ReplayParity:
     counts = dict.fromkeys(names, 0)
     mismatches: dict[str, list[int]] = {k: [] for k in names}
     near: dict[str, list[int]] = {k: [] for k in names}
-    du = u_max = dW = W_max = dx = dv = 0.0
+    du = u_max = dW = W_max = dx = dv = dp = 0.0
     observer = getattr(python, "observer", None)  # the velocity estimate in front of the DNF
+    predicting = getattr(python, "predictor", None) is not None  # the latency predictor
     exact = True
+    told_differently = False  # shared: a torque told the Python controller ≠ the recorded one
     clip_near_prev = False
     for k in range(rp.steps):
         u_py = python.step(k, rp.x[k], rp.xd[k], rp.xd1[k])
         u_c = cpp.step(k, rp.x[k], rp.xd[k], rp.xd1[k])
-        exact = exact and bool(np.array_equal(u_py, run.commanded[k]))
+        exact = exact and (bool(np.array_equal(u_py, run.commanded[k])) or (
+            shared and told_differently))
         du, u_max = max(du, float(np.max(np.abs(u_c - u_py)))), max(u_max, float(
             np.max(np.abs(u_py))))
         W_py = python.weights
@@ -230,10 +256,21 @@ def _replay(python: Any, cpp: Any, run: RecordedRun) -> ReplayParity:
             v_cpp = cpp.velocity_estimate()
             dv = max(dv, np.inf if v_cpp is None else float(
                 np.max(np.abs(v_cpp[0] - v_py) / (1.0 + np.abs(v_py)))))
+        if predicting:
+            p_py, p_cpp = python.predicted, cpp.predicted_state()
+            dp = max(dp, np.inf if p_cpp is None else float(
+                np.max(np.abs(p_cpp - p_py) / (1.0 + np.abs(p_py)))))
         clip_near = _clip_margin(u_py, effort) <= tol
         x_assigned = python.dnf_state
-        python.notify_applied(rp.applied[k], bool(run.saturated[k]))
-        cpp.notify_applied(np.minimum(np.maximum(u_c, -effort), effort))
+        applied_c = np.minimum(np.maximum(u_c, -effort), effort)
+        if shared:
+            saturated = not np.array_equal(np.minimum(np.maximum(u_py, -effort), effort), u_py)
+            python.notify_applied(applied_c, not np.array_equal(applied_c, u_c))
+            told_differently = told_differently or not np.array_equal(applied_c, rp.applied[k])
+        else:
+            saturated = bool(run.saturated[k])
+            python.notify_applied(rp.applied[k], saturated)
+        cpp.notify_applied(applied_c)
         status_after = cpp.status()
         x_py = python.dnf_state
         dx = max(dx, float(np.max(np.abs(cpp.dnf_state - x_py) / (1.0 + np.abs(x_py)))))
@@ -242,7 +279,7 @@ def _replay(python: Any, cpp: Any, run: RecordedRun) -> ReplayParity:
                           clip_near),
             "sector_hit": (bool(diag["sector_hit"]), bool(status.sector_hit),
                            _sector_margin(diag) <= tol),
-            "saturated": (bool(run.saturated[k]), bool(status_after.saturated), clip_near),
+            "saturated": (saturated, bool(status_after.saturated), clip_near),
             "learning_frozen": (bool(diag["learning_frozen"]), bool(status.learning_frozen),
                                 clip_near_prev),
         }
@@ -252,7 +289,7 @@ def _replay(python: Any, cpp: Any, run: RecordedRun) -> ReplayParity:
                 (near if is_near else mismatches)[name].append(k)
         clip_near_prev = clip_near
     return ReplayParity(rp.steps, du / max(u_max, 1e-300), dW / max(W_max, 1e-300), dx,
-                        counts, mismatches, near, exact, dv)
+                        counts, mismatches, near, exact, dv, dp, shared)
 
 
 @dataclass(frozen=True)

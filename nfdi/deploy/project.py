@@ -10,7 +10,7 @@ MuJoCo's C API (docs/src/real-arm.md).
 - ``data/``: the controller's data directory (:func:`~nfdi.deploy.write_data_directory`);
 - ``example/``: the arm's MuJoCo model (:func:`mujoco_model_text`), the task reference
   sampled at the control instants (``reference.csv``) and the loop file (``loop.cfg``: x(0),
-  δ, the plant step, the soft start's T_s, the actuators' clip);
+  δ, the plant step, the soft start's T_s, the actuators' clip, the measurement latency L);
 - ``README.md`` (how to build against the venv or another Pinocchio, what the RUNPATH means)
   and ``nfdi-deploy.json`` (the nfdi, Pinocchio and MuJoCo versions it was written with).
 """
@@ -30,15 +30,16 @@ from nfdi.deploy.data_file import data_document, loop_effort_limit, write_data_d
 from nfdi.deploy.project_text import cmake_text, readme_text
 from nfdi.errors import ConfigError, ModelMismatchError
 
-__all__ = ["DEPLOYABLE", "RECORD", "mujoco_model_text", "write_project"]
+__all__ = ["DEPLOYABLE", "RECORD", "deploy_scenario", "mujoco_model_text", "write_project"]
 
 #: The controller names nfdi deploy implements (the C library's law; ``dnf+obs``: the DNF
 #: behind its velocity estimate, docs/src/theory.md §9.9, for an encoder that differences
-#: velocity).
-DEPLOYABLE = ("dnf", "dnf+obs")
+#: velocity; ``dnf+pred``: the DNF told the loop's measurement latency (``latency=``), behind
+#: its latency predictor, §9.10).
+DEPLOYABLE = ("dnf", "dnf+obs", "dnf+pred")
 RECORD = "nfdi-deploy.json"
-#: What the C library does not implement, by the suffix of a registered controller name.
-_REFUSED_SUFFIXES = {"+pred": "the latency predictor in front of the DNF"}
+#: Controllers that need the loop's latency L > 0 (they are told it).
+_TOLD_LATENCY = ("dnf+pred",)
 #: MuJoCo model fields compared with nfdi's MuJoCo plant (bit for bit).
 _MODEL_FIELDS = ("body_mass", "body_inertia", "body_ipos", "body_iquat", "body_pos",
                  "body_quat", "jnt_axis", "jnt_limited", "dof_damping", "dof_armature",
@@ -46,16 +47,23 @@ _MODEL_FIELDS = ("body_mass", "body_inertia", "body_ipos", "body_iquat", "body_p
 _OPTION_FIELDS = ("gravity", "integrator", "disableflags", "enableflags")
 
 
-def check_controller_name(name: str) -> None:
-    """ConfigError (one line, naming it) unless the C library implements ``name``."""
+def check_controller_name(name: str, latency: float = 0.0) -> None:
+    """ConfigError (one line, naming it) unless the C library implements ``name`` (and, for
+    ``dnf+pred``, the loop's measurement latency ``latency`` > 0 is given: the latency the DNF
+    is told)."""
+    if name in _TOLD_LATENCY and not latency > 0:
+        raise ConfigError(f"controller {name!r} is the DNF told the loop's measurement latency: "
+                          f"give it (--latency L, in seconds, > 0)")
     if name in DEPLOYABLE:
         return
-    for suffix, what in _REFUSED_SUFFIXES.items():
-        if name.endswith(suffix):
-            raise ConfigError(f"controller {name!r}: {what} is not implemented in the C++ "
-                              "library (it refuses it by name); deploy 'dnf' or 'dnf+obs'")
     raise ConfigError(f"controller {name!r}: the C++ library implements the DNF law only; "
                       f"deploy one of {', '.join(DEPLOYABLE)}")
+
+
+def deploy_scenario(arm: Any, duration: float, latency: float = 0.0) -> Any:
+    """The project's scenario: the arm's, over ``duration``, with the measurement latency L."""
+    return arm.scenario(duration, measurement_latency=float(latency)) if latency else \
+        arm.scenario(duration)
 
 
 def check_out(out: Path, force: bool) -> None:
@@ -134,7 +142,7 @@ def _loop_file(robot: Any, scenario: Any, model_file: str) -> str:
         f"model {model_file}", "data ../data", "reference reference.csv",
         "joints " + " ".join(robot.joint_names),
         f"delta {scenario.delta!r}", f"plant_step {scenario.plant_step!r}",
-        f"soft_start {scenario.soft_start!r}",
+        f"soft_start {scenario.soft_start!r}", f"latency {scenario.measurement_latency!r}",
         f"x0 {values(scenario.x0)}", f"effort_limit {values(effort)}", ""])
 
 
@@ -156,7 +164,7 @@ def _copy_sources(out: Path) -> None:
 
 
 def write_project(arm: Any, out: str | Path, *, controller: str = "dnf", seed: int | None = None,
-                  duration: float = 10.0, force: bool = False) -> Path:
+                  duration: float = 10.0, latency: float = 0.0, force: bool = False) -> Path:
     """Write the CMake project of ``arm``'s DNF controller into ``out`` (module docstring).
 
     Args:
@@ -166,6 +174,9 @@ def write_project(arm: Any, out: str | Path, *, controller: str = "dnf", seed: i
         controller: a registered controller name the C library implements (:data:`DEPLOYABLE`).
         seed: the controller's seed (default the arm's).
         duration: the example's run length T (s): the reference is sampled over [0, T].
+        latency: the loop's measurement latency L (s, a multiple of the arm's plant step):
+            ``Scenario.measurement_latency`` of the example's loop, the latency ``dnf+pred``
+            is told (it needs L > 0).
         force: write into a non-empty ``out`` (the project's files are replaced).
 
     Returns:
@@ -178,13 +189,13 @@ def write_project(arm: Any, out: str | Path, *, controller: str = "dnf", seed: i
         SerializationError: premises the library cannot evaluate.
         ModelMismatchError: the example's MuJoCo model is not nfdi's MuJoCo plant.
     """
-    check_controller_name(controller)
+    check_controller_name(controller, latency)
     out = Path(out)
     check_out(out, force)
     if mujoco_dir() is None:
         raise ConfigError('nfdi deploy writes a MuJoCo example: pip install "nfdi[mujoco]"')
     robot = arm.robot
-    scenario = arm.scenario(duration)
+    scenario = deploy_scenario(arm, duration, latency)
     ctrl = arm.controller(controller, seed=seed, scenario=scenario)
     effort = loop_effort_limit(robot, scenario)
     data_document(ctrl, effort_limit=effort)  # what the library cannot build, refused first
@@ -202,6 +213,7 @@ def write_project(arm: Any, out: str | Path, *, controller: str = "dnf", seed: i
     record = {"arm": robot.name, "fingerprint": robot.fingerprint, "controller": controller,
               "seed": arm.seed if seed is None else seed, "delta": scenario.delta,
               "duration": scenario.duration, "soft_start": scenario.soft_start,
+              "latency": scenario.measurement_latency,
               "written_with": _versions(), "pinocchio_prefix": str(pinocchio_prefix()),
               "mujoco_dir": str(mujoco_dir())}
     (out / RECORD).write_text(json.dumps(record, indent=1) + "\n")

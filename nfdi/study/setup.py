@@ -470,7 +470,7 @@ class ArmSetup:
         return build_controller(name, self, seed=seed, scenario=scenario, **overrides)
 
     def deploy(self, out: str | Path, *, controller: str = "dnf", seed: int | None = None,
-               duration: float = 10.0, force: bool = False) -> Path:
+               duration: float = 10.0, latency: float = 0.0, force: bool = False) -> Path:
         """Write a CMake project of this arm's DNF controller into ``out`` (``nfdi deploy``):
         the C library, its data directory, an example closed loop against MuJoCo's C API
         (docs/src/real-arm.md). Arguments and errors:
@@ -478,7 +478,7 @@ class ArmSetup:
         from nfdi.deploy.project import write_project
 
         return write_project(self, out, controller=controller, seed=seed, duration=duration,
-                             force=force)
+                             latency=latency, force=force)
 
     def simulate(
         self,

@@ -69,7 +69,7 @@ def _set(path, value):
     (_set(["gains", "after_clip"], "reset"), ConfigError, "DNFGains.after_clip = 'reset'"),
     (_set(["velocity_estimate"], {"bandwidth": 100.0}), SerializationError,
      'velocity_estimate has no field "kind"'),
-    (_set(["predictor"], {"latency": 1}), ConfigError, "predictor = .*latency predictor"),
+    (_set(["predictor"], {"latency": 1}), SerializationError, 'predictor has no field "kind"'),
     (_set(["model", "premises"], {"kind": "callables"}), ConfigError,
      "premise kind this library implements"),
     (_set(["robot", "fingerprint"], "0123456789abcdef"), ModelMismatchError,
@@ -83,6 +83,87 @@ def test_create_refuses_a_bad_data_file_by_name(cpp_build, data_dir, tmp_path, e
     """nfdi_dnf_create names the field (and its value) it cannot take."""
     with pytest.raises(error, match=message):
         CppDNFController(_edited(data_dir, tmp_path, edit), library=cpp_build.library)
+
+
+@pytest.fixture(scope="module")
+def predictor_dir(paper_dnf, tmp_path_factory):
+    """The paper DNF behind its latency predictor (L = 0.03 s = δ + 0.01 s) on a perturbed
+    robot."""
+    from nfdi.control.latency_predictor import LatencyPredictor, Predicting
+    from nfdi.control.own_model import RobotModel
+
+    model = RobotModel(paper_dnf.model.robot.perturbed(0.5, 3))
+    ctrl = Predicting(paper_dnf, LatencyPredictor(model, 0.03, paper_dnf.delta))
+    return write_data_directory(ctrl, tmp_path_factory.mktemp("pred"))
+
+
+@pytest.mark.parametrize(("edit", "error", "message"), [
+    (_set(["predictor", "periods"], 2), SerializationError,
+     "predictor.periods = 2 is not the whole periods of the latency"),
+    (_set(["predictor", "remainder"], 0.0), SerializationError,
+     "predictor.remainder is not latency - periods"),
+    (_set(["predictor", "latency"], -0.01), SerializationError,
+     r"predictor.latency \(L\) must be ≥ 0"),
+    (_set(["predictor", "latency"], "2ms"), SerializationError,
+     "predictor.latency must be a number"),
+    (_set(["predictor", "kind"], "smith predictor"), ConfigError,
+     "predictor.kind = 'smith predictor'"),
+    (_set(["predictor", "horizon"], "L"), ConfigError, "predictor.horizon = 'L'"),
+    (_set(["predictor", "model", "kind"], "RuleModel"), ConfigError,
+     "predictor.model.kind = 'RuleModel'"),
+    (_set(["predictor", "model", "fingerprint"], "0123456789abcdef"), ModelMismatchError,
+     "the latency predictor's robot .* not 0123456789abcdef"),
+    (_set(["predictor", "model", "inertias", "shape"], [2, 12]), SerializationError,
+     r"predictor.model.inertias has shape \(2, 12\)"),
+])
+def test_create_refuses_a_bad_predictor_field_by_name(cpp_build, predictor_dir, tmp_path, edit,
+                                                      error, message):
+    """A malformed predictor field is refused with an error naming it."""
+    with pytest.raises(error, match=message):
+        CppDNFController(_edited(predictor_dir, tmp_path, edit), library=cpp_build.library)
+
+
+def test_the_predicted_state_read_out(cpp_build, data_dir, predictor_dir):
+    """nfdi_dnf_predicted_state: x(0) after the reset, then x̌(k); unsupported (None) without
+    a predictor."""
+    cpp = CppDNFController(predictor_dir, library=cpp_build.library)
+    x = np.array([1.0, 1.0, -0.5, -2.0])
+    xd = np.array([0.0, 1.0, 1.5, 0.0])
+    cpp.reset(x, xd)
+    assert np.array_equal(cpp.predicted_state(), x)
+    u = cpp.step(0, x, xd, xd)
+    assert np.array_equal(cpp.predicted_state(), x)  # t_0 = 0: nothing applied yet
+    cpp.notify_applied(u)
+    cpp.step(1, x, xd, xd)
+    assert not np.array_equal(cpp.predicted_state(), x)  # u(0) held over δ
+    assert CppDNFController(data_dir, library=cpp_build.library).predicted_state() is None
+
+
+def test_bad_inputs_leave_the_predictor_as_it_was(cpp_build, predictor_dir):
+    """Two instances of the predictor's data stepped alike, one of them also given every bad
+    input (NaN, 1e308, wrong lengths, a short applied torque): the next step's torque and x̌
+    are the same bit for bit, so the refusals moved nothing (the torque history included)."""
+    x = np.array([1.0, 1.0, -0.5, -2.0])
+    xd = np.array([0.0, 1.0, 1.5, 0.0])
+    twins = [CppDNFController(predictor_dir, library=cpp_build.library) for _ in range(2)]
+    for cpp in twins:
+        cpp.reset(x, xd)
+        for k in range(3):
+            cpp.notify_applied(np.clip(cpp.step(k, x + 0.01 * k, xd, xd), -50, 50))
+    tried = twins[1]
+    for entry, value in [(1, np.nan), (2, 1e308), (3, np.inf)]:
+        y = x.copy()
+        y[entry] = value
+        with pytest.raises(NonFiniteStateError):
+            tried.step(3, y, xd, xd)
+    with pytest.raises(ShapeError):
+        tried.step(3, x[:3], xd, xd)
+    with pytest.raises(ShapeError, match="u has length 1"):
+        tried.notify_applied(np.zeros(1))
+    assert np.array_equal(twins[0].predicted_state(), tried.predicted_state())
+    u = [cpp.step(3, x, xd, xd) for cpp in twins]
+    assert np.array_equal(u[0], u[1])
+    assert np.array_equal(twins[0].predicted_state(), tried.predicted_state())
 
 
 def test_create_refuses_an_edited_urdf_and_a_missing_file(cpp_build, data_dir, tmp_path):

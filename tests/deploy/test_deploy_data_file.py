@@ -79,9 +79,9 @@ def test_effort_limit_recorded_with_unlimited_joints_as_null(paper_dnf):
 
 
 def test_refuses_a_subclass_and_a_controller_around_the_dnf(paper_dnf):
-    """Only nfdi's DNFController itself (or behind its velocity estimate, below): a subclass
-    may change the law, another wrapper (a predictor) adds what the C++ library does not
-    implement."""
+    """Only nfdi's DNFController itself (or behind its velocity estimate or its latency
+    predictor, below): a subclass may change the law, another wrapper adds what the C++
+    library does not implement."""
 
     class Tweaked(DNFController):
         pass
@@ -95,7 +95,7 @@ def test_refuses_a_subclass_and_a_controller_around_the_dnf(paper_dnf):
         def __init__(self, inner):
             self.inner = inner
 
-    with pytest.raises(ConfigError, match="reserves the field 'predictor' as null"):
+    with pytest.raises(ConfigError, match="the controller is a Estimating around the DNF"):
         data_document(Estimating(paper_dnf))
 
 
@@ -137,6 +137,51 @@ def test_refuses_an_estimate_it_does_not_implement(paper_dnf):
         data_document(_estimating_dnf(paper_dnf, RobotModel(robot), latency=0.02))
     with pytest.raises(ConfigError, match="runs it on a robot model only"):
         data_document(_estimating_dnf(paper_dnf, RuleModel(paper_dnf)))
+
+
+def _predicting_dnf(paper_dnf, model, latency):
+    from nfdi.control.latency_predictor import LatencyPredictor, Predicting
+
+    return Predicting(paper_dnf, LatencyPredictor(model, latency, paper_dnf.delta))
+
+
+def test_writes_the_latency_predictor_and_its_robot(paper_dnf, tmp_path):
+    """The DNF behind its latency predictor (theory.md §9.10) on a perturbed robot: the told L,
+    its split L = d δ + ρ, and its robot as the observer's (URDF text + every body's inertia,
+    the perturbed robot's fingerprint); predictor.urdf beside robot.urdf."""
+    from nfdi.control.own_model import RobotModel
+
+    robot = paper_dnf.model.robot
+    perturbed = robot.perturbed(0.5, 3)
+    ctrl = _predicting_dnf(paper_dnf, RobotModel(perturbed), 0.03)  # δ = 0.02: d 1, ρ 0.01
+    doc, _ = data_document(ctrl)
+    pr = doc["predictor"]
+    assert (pr["kind"], pr["latency"], pr["periods"]) == ("state predictor", 0.03, 1)
+    assert pr["remainder"] == ctrl.predictor.remainder and 0 < pr["remainder"] < 0.02
+    assert (pr["horizon"], pr["torques"]) == ("min(t_k, L)", "applied (after the clip)")
+    model = pr["model"]
+    assert model["kind"] == "RobotModel"
+    assert model["fingerprint"] == perturbed.fingerprint != robot.fingerprint
+    row = np.reshape(model["inertias"]["data"], (robot.n, 13))[1]
+    assert row[0] == perturbed.model.inertias[2].mass
+    assert doc["velocity_estimate"] is None
+    out = write_data_directory(ctrl, tmp_path / "pred")
+    assert hashlib.sha256((out / "predictor.urdf").read_bytes()).hexdigest() == \
+        model["urdf_sha256"]
+
+
+def test_refuses_a_predictor_on_the_rule_model(paper_dnf):
+    """The C++ library runs the predictor on a robot model only: the rule model is refused by
+    name (the paper arm's ``dnf+pred``: its rule priors make the rule model its default)."""
+    from nfdi.control.own_model import RuleModel
+    from nfdi.study.setup import ArmSetup
+
+    with pytest.raises(ConfigError, match="latency predictor runs on .*robot model only"):
+        data_document(_predicting_dnf(paper_dnf, RuleModel(paper_dnf), 0.02))
+    arm = ArmSetup.paper()
+    scenario = arm.scenario(1.0, measurement_latency=0.04)
+    with pytest.raises(ConfigError, match="runs on 'rule priors' \\(RuleModel\\)"):
+        data_document(arm.controller("dnf+pred", seed=0, scenario=scenario))
 
 
 def test_refuses_a_file_in_place_of_the_directory(paper_dnf, tmp_path):

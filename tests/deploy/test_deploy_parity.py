@@ -2,7 +2,7 @@
 
 The suite runs the paper arm's five seeds and one seed per suite arm and scenario;
 ``python benchmarks/cpp_parity.py`` runs the whole matrix (two_link experiment 1, 20 s;
-ur5 and panda nominal and initial-error, 10 s; seeds 0–4).
+ur5 and panda nominal, initial-error, encoder and latency-2ms, 10 s; seeds 0–4).
 """
 
 from __future__ import annotations
@@ -28,11 +28,12 @@ def _twin(cpp_build, arm, scenario, controller, tmp_path):
                                             effort_limit=loop_effort_limit(arm.robot, scenario))
 
 
-def _replay(cpp_build, make, tmp_path):
+def _replay(cpp_build, make, tmp_path, shared_torque=False):
     arm, scenario, controller, plant = make()
     run = record_run(controller, plant, scenario)
     _, _, python, _ = make()
-    parity = replay_parity(python, _twin(cpp_build, arm, scenario, python, tmp_path), run)
+    parity = replay_parity(python, _twin(cpp_build, arm, scenario, python, tmp_path), run,
+                           shared_torque=shared_torque)
     print(parity.summary(), parity.near_switch)
     assert parity.replay_exact  # the replayed Python DNF gave the recorded torques
     assert parity.ok, parity.summary()
@@ -66,6 +67,31 @@ def test_replay_parity_with_the_velocity_estimate(cpp_build, tmp_path, arm):
     (fed the measurement): the same bounds, and q̌̇ within the x̂ bound."""
     parity = _replay(cpp_build, lambda: parity_run(arm, "encoder", 0, 10.0), tmp_path)
     assert 0.0 < parity.dv_estimate <= 1e-12  # compared (0: not compared), within the bound
+
+
+@pytest.mark.parametrize("scenario", ["latency-2ms", "latency-5ms"])
+def test_replay_parity_with_the_latency_predictor(cpp_build, tmp_path, scenario):
+    """``dnf+pred`` on the suite's latency runs of ur5 (δ = 5 ms; the measurement 2 ms old:
+    L = ρ, one partial period; 5 ms: L = δ, one whole period), 3 s, seed 0: the DNF runs its
+    latency predictor on the robot of its physical priors, the C library its port (fed the
+    delayed measurement and the applied torques, the same torque history told both:
+    ``shared_torque``, nfdi.deploy.parity): the same bounds, and the predicted state x̌
+    handed to the law within the x̂ bound, 1e-12 (1 + |x̌|) (here bit for bit: the same
+    Pinocchio ABA on the same inputs)."""
+    def make():
+        return parity_run("ur5", scenario, 0, 3.0, "dnf+pred")
+
+    assert type(make()[2]).__name__ == "Predicting"  # x̌ is compared (inf: the library has none)
+    parity = _replay(cpp_build, make, tmp_path, shared_torque=True)
+    assert parity.dx_predicted <= 1e-12
+
+
+def test_replay_parity_with_the_predictor_on_its_own_torques(cpp_build, tmp_path):
+    """latency-2ms (L = ρ < δ, 3 s): each predictor on its own torques (the recorded ones for
+    Python, the C++ command's for the library) stays within the bounds too."""
+    parity = _replay(cpp_build, lambda: parity_run("ur5", "latency-2ms", 0, 3.0, "dnf+pred"),
+                     tmp_path)
+    assert 0.0 < parity.dx_predicted <= 1e-12
 
 
 @pytest.mark.parametrize(("arm", "scenario"), [("two_link", "paper"), ("ur5", "initial-error"),

@@ -27,8 +27,10 @@ def ur5_arm():
 
 
 @pytest.mark.parametrize(("argv", "message"), [
-    (["--controller", "dnf+pred"], "controller 'dnf+pred': the latency predictor in front of "
-                                   "the DNF is not implemented in the C++ library"),
+    (["--controller", "dnf+pred"], "controller 'dnf+pred' is the DNF told the loop's "
+                                   "measurement latency: give it (--latency L"),
+    (["--controller", "ct-perturbed+pred", "--latency", "0.002"],
+     "controller 'ct-perturbed+pred': the C++ library implements the DNF law only"),
     (["--controller", "pd-g"], "controller 'pd-g': the C++ library implements the DNF law only"),
 ])
 def test_deploy_refuses_what_the_library_does_not_implement(tmp_path, capsys, argv, message):
@@ -52,6 +54,20 @@ def test_dnf_behind_its_velocity_estimate_is_deployable(ur5_arm):
     model = doc["velocity_estimate"]["model"]
     assert model["kind"] == "RobotModel"
     assert model["fingerprint"] != doc["robot"]["fingerprint"]  # the perturbed robot
+
+
+def test_dnf_behind_its_latency_predictor_is_deployable(ur5_arm):
+    """``dnf+pred`` told the loop's latency (theory.md §9.10) is deployable: its data file
+    carries the told L and the predictor on the robot of the DNF's physical priors."""
+    from nfdi.deploy.data_file import data_document
+    from nfdi.deploy.project import check_controller_name, deploy_scenario
+
+    check_controller_name("dnf+pred", 0.002)
+    scenario = deploy_scenario(ur5_arm, 1.0, 0.002)
+    doc, _ = data_document(ur5_arm.controller("dnf+pred", seed=0, scenario=scenario))
+    pr = doc["predictor"]
+    assert pr["latency"] == 0.002 and pr["model"]["kind"] == "RobotModel"
+    assert pr["model"]["fingerprint"] != doc["robot"]["fingerprint"]  # the perturbed robot
 
 
 def test_deploy_refuses_a_non_empty_out_unless_forced(tmp_path, capsys):

@@ -39,7 +39,7 @@ nfdi_check_eigen_config()
 set(NFDI_CORE_SOURCES src/arm_terms.cpp src/c_api.cpp src/data_file.cpp src/dnf_law.cpp
                       src/firing.cpp src/json.cpp src/kernels.cpp src/message.cpp src/premises.cpp
                       src/realign.cpp src/sha256.cpp src/soft_start.cpp
-                      src/velocity_estimate.cpp)
+                      src/velocity_estimate.cpp src/latency_predictor.cpp src/own_robot.cpp)
 
 # The one translation unit that instantiates Pinocchio's URDF parser and model reduction
 # (the slow part of the build; construction only).

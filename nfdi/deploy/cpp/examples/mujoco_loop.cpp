@@ -6,8 +6,10 @@
 // LOOP_CFG is the loop file `nfdi deploy` writes (example/loop.cfg; docs/src/real-arm.md):
 // the MuJoCo model (nfdi's MuJoCo conversion of the arm), the controller's data directory, the
 // task reference sampled at the control instants, the initial state, δ, the plant step, the
-// soft start's T_s and the actuators' clip. Every period k (t_k = k δ):
-//   1. measure y(k) = [q; q̇] from MuJoCo;
+// soft start's T_s, the actuators' clip and the measurement latency L. Every period k (t_k = k δ):
+//   1. measure y(k) = [q; q̇] from MuJoCo; with L = d δ + j h > 0 (h the plant step) the
+//      controller is handed the measurement of the state at t_k − L, taken at the end of the
+//      plant step that reaches it, and y(0) while t_k < L (as nfdi's Python loop does);
 //   2. x_r(k), x_r(k+1): the task reference blended from the measured y(0) over T_s
 //      (nfdi_soft_start_blend, include/nfdi/soft_start.h);
 //   3. u_c = nfdi_dnf_step(...), timed; u = clip(u_c) at the effort limits;
@@ -42,7 +44,7 @@ namespace {
 struct LoopConfig {
   std::string model, data, reference;
   std::vector<std::string> joints;
-  double delta = 0, plant_step = 0, soft_start = 0;
+  double delta = 0, plant_step = 0, soft_start = 0, latency = 0;
   std::vector<double> x0, effort_limit;
 };
 
@@ -88,9 +90,11 @@ LoopConfig read_config(const std::string& path) {
     } else if (key == "joints") {
       std::string name;
       while (words >> name) cfg.joints.push_back(name);
-    } else if (key == "delta" || key == "plant_step" || key == "soft_start") {
+    } else if (key == "delta" || key == "plant_step" || key == "soft_start" ||
+               key == "latency") {
       double v = numbers(words, key, 1)[0];
-      (key == "delta" ? cfg.delta : key == "plant_step" ? cfg.plant_step : cfg.soft_start) = v;
+      (key == "delta" ? cfg.delta : key == "plant_step" ? cfg.plant_step
+                    : key == "soft_start" ? cfg.soft_start : cfg.latency) = v;
     } else if (key == "x0") {
       cfg.x0 = numbers(words, key, 0);
     } else if (key == "effort_limit") {
@@ -105,8 +109,11 @@ LoopConfig read_config(const std::string& path) {
   if (cfg.x0.size() != 2 * n || cfg.effort_limit.size() != n)
     fail("loop file " + path + ": x0 needs 2n and effort_limit n values (n = " +
          std::to_string(n) + ")");
-  if (!(cfg.delta > 0) || !(cfg.plant_step > 0) || !(cfg.soft_start >= 0))
-    fail("loop file " + path + ": delta and plant_step must be > 0, soft_start >= 0");
+  if (!(cfg.delta > 0) || !(cfg.plant_step > 0) || !(cfg.soft_start >= 0) ||
+      !(cfg.latency >= 0))
+    fail("loop file " + path + ": delta and plant_step must be > 0, soft_start and latency >= 0");
+  if (std::fabs(cfg.latency / cfg.plant_step - std::round(cfg.latency / cfg.plant_step)) > 1e-9)
+    fail("loop file " + path + ": latency is not a multiple of plant_step");
   return cfg;
 }
 
@@ -248,6 +255,11 @@ int main(int argc, char** argv) {
   };
   measure();
   y0 = y;
+  // the measurement latency L = d δ + j h: the measurements of t_k − L .. t_k in a ring of
+  // d + 1; inside a period, the sample j plant steps before its end
+  const long lag = std::lround(cfg.latency / cfg.plant_step);
+  const long d_lag = lag / substeps, j_lag = lag % substeps;
+  std::vector<std::vector<double>> seen_ring(d_lag + 1, y0);
   if (nfdi_dnf_reset(c, y0.data(), 2 * n, cfg.soft_start > 0 ? y0.data() : xd0.data(), 2 * n) !=
       NFDI_OK)
     fail(nfdi_dnf_last_error(c));
@@ -266,7 +278,9 @@ int main(int argc, char** argv) {
   long missed = 0, clipped = 0;
   const double start = now_seconds();
   for (long k = 0; k < K; ++k) {
-    if (k > 0) measure();
+    if (k > 0 && j_lag == 0) measure();  // with j > 0, y was sampled inside the last period
+    seen_ring[k % (d_lag + 1)] = y;
+    const std::vector<double>& seen = seen_ring[(k < d_lag ? 0 : k - d_lag) % (d_lag + 1)];
     const double t_k = k * cfg.delta, t_k1 = (k + 1) * cfg.delta;
     std::copy(ref[k].begin() + 1, ref[k].end(), xr_k.begin());
     std::copy(ref[k + 1].begin() + 1, ref[k + 1].end(), xr_k1.begin());
@@ -275,7 +289,7 @@ int main(int argc, char** argv) {
       nfdi_soft_start_blend(cfg.soft_start, y0.data(), xd0.data(), 2 * n, t_k1, xr_k1.data());
     }
     const double t0 = now_seconds();
-    int code = nfdi_dnf_step(c, k, y.data(), 2 * n, xr_k.data(), 2 * n, xr_k1.data(), 2 * n,
+    int code = nfdi_dnf_step(c, k, seen.data(), 2 * n, xr_k.data(), 2 * n, xr_k1.data(), 2 * n,
                              tau.data(), n);
     step_us[k] = 1e6 * (now_seconds() - t0);
     if (code != NFDI_OK) fail(nfdi_dnf_last_error(c));
@@ -289,7 +303,10 @@ int main(int argc, char** argv) {
     if (nfdi_dnf_notify_applied(c, u.data(), n) != NFDI_OK) fail(nfdi_dnf_last_error(c));
     write_trace(k, &u);
     for (size_t l = 0; l < n; ++l) arm.d->qfrc_applied[arm.dof[l]] = u[l];
-    for (int s = 0; s < substeps; ++s) mj_step(arm.m, arm.d);
+    for (int s = 0; s < substeps; ++s) {
+      mj_step(arm.m, arm.d);
+      if (j_lag > 0 && s + 1 == substeps - j_lag) measure();  // x(t_k+1 − j h)
+    }
     for (size_t l = 0; l < n; ++l) {  // x(k+1) against the task reference q_d(t_{k+1})
       const double e = std::fabs(arm.d->qpos[arm.qadr[l]] - ref[k + 1][1 + l]);
       max_err[l] = std::max(max_err[l], e);

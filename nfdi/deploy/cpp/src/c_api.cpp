@@ -13,18 +13,24 @@
 #include "fp_env.hpp"
 #include "message.hpp"
 #include "nfdi/dnf.h"
+#include "latency_predictor.hpp"
 #include "velocity_estimate.hpp"
 
 struct nfdi_dnf {
   explicit nfdi_dnf(const nfdi::DnfData& d)
       : law(d), observer(d.estimate.on ? new nfdi::VelocityObserver(d) : nullptr),
-        estimate(2 * static_cast<size_t>(d.n), 0.0) {
+        predictor(d.predictor.on ? new nfdi::LatencyPredictor(d) : nullptr),
+        estimate(2 * static_cast<size_t>(d.n), 0.0), predicted(2 * static_cast<size_t>(d.n), 0.0),
+        predicted_next(2 * static_cast<size_t>(d.n), 0.0) {
     error[0] = '\0';
   }
   nfdi::DnfLaw law;
   // the velocity estimate in front of the law (theory.md §9.9), null when the file has none
   std::unique_ptr<nfdi::VelocityObserver> observer;
+  // the latency predictor between the estimate (or the measurement) and the law (§9.10)
+  std::unique_ptr<nfdi::LatencyPredictor> predictor;
   std::vector<double> estimate;  // [q_m(k); q̌̇(k)], the law's input with the observer
+  std::vector<double> predicted, predicted_next;  // x̌(k) of the last step taken, of this one
   bool observer_started = false;
   char error[512];
 };
@@ -54,10 +60,12 @@ int null_argument(nfdi_dnf* c, const char* call, const char* name) {
 // |x| beyond which the law's products overflow (dnf.h: NFDI_E_NONFINITE)
 constexpr double kLargest = 1e154;
 
-// The step with the velocity estimate: the law is handed [q_m(k); q̌̇(k)]; the observer moves
-// only when the law took the step (a refused step leaves both as they were).
-int estimated_step(nfdi_dnf* c, long k, const double* x, const double* xd_k,
-                   const double* xd_k1, double* tau_out) noexcept {
+// The step with the velocity estimate and/or the latency predictor: the measurement → the
+// estimate [q_m(k); q̌̇(k)] → the prediction x̌(k) from it → the law. The observer and the
+// predicted state move only when the law took the step (a refused step leaves them as they
+// were; the predictor's torque history moves in notify_applied only).
+int extended_step(nfdi_dnf* c, long k, const double* x, const double* xd_k,
+                  const double* xd_k1, double* tau_out) noexcept {
   const int two = 2 * c->law.n();
   for (int i = 0; i < two; ++i)
     if (!std::isfinite(x[i]))  // the law refuses it and names the entry
@@ -71,19 +79,37 @@ int estimated_step(nfdi_dnf* c, long k, const double* x, const double* xd_k,
                 "refused and the controller's state is unchanged - check the measurement");
       return NFDI_E_NONFINITE;
     }
-  if (!c->observer_started) c->observer->reset(x);
-  if (!c->observer->propose(x, c->estimate.data())) {
-    nfdi::Message(c->error, sizeof c->error)
-        .text("nfdi_dnf_step(k=").integer(k)
-        .text("): the velocity estimate is not finite (the measurement jumped so far that "
-              "the observer's model overflows); the step was refused and the controller's "
-              "state is unchanged - check the measurement");
-    return NFDI_E_NONFINITE;
+  const double* input = x;
+  if (c->observer) {
+    if (!c->observer_started) c->observer->reset(x);
+    if (!c->observer->propose(x, c->estimate.data())) {
+      nfdi::Message(c->error, sizeof c->error)
+          .text("nfdi_dnf_step(k=").integer(k)
+          .text("): the velocity estimate is not finite (the measurement jumped so far that "
+                "the observer's model overflows); the step was refused and the controller's "
+                "state is unchanged - check the measurement");
+      return NFDI_E_NONFINITE;
+    }
+    input = c->estimate.data();
   }
-  int rc = c->law.step(k, c->estimate.data(), xd_k, xd_k1, tau_out, c->error, sizeof c->error);
+  if (c->predictor) {
+    if (!c->predictor->predict(input, c->predicted_next.data())) {
+      nfdi::Message(c->error, sizeof c->error)
+          .text("nfdi_dnf_step(k=").integer(k)
+          .text("): the latency predictor's state is not finite (the predictor's model "
+                "overflows from this measurement and the applied torques); the step was "
+                "refused and the controller's state is unchanged - check the measurement");
+      return NFDI_E_NONFINITE;
+    }
+    input = c->predicted_next.data();
+  }
+  int rc = c->law.step(k, input, xd_k, xd_k1, tau_out, c->error, sizeof c->error);
   if (rc == NFDI_OK || rc == NFDI_E_OUTPUT) {
-    c->observer->commit();
-    c->observer_started = true;
+    if (c->observer) {
+      c->observer->commit();
+      c->observer_started = true;
+    }
+    if (c->predictor) c->predicted.swap(c->predicted_next);
   }
   return rc;
 }
@@ -150,6 +176,10 @@ int nfdi_dnf_reset(nfdi_dnf* c, const double* x0, size_t x0_len, const double* x
     c->observer->reset(x0);  // the law starts at the estimate of y(0), y(0) itself
     c->observer_started = true;
   }
+  if (rc == NFDI_OK && c->predictor) {  // τ_0 = 0: nothing to predict, no torque applied
+    c->predictor->reset();
+    for (long i = 0; i < two; ++i) c->predicted[i] = x0[i];
+  }
   return rc;
 }
 
@@ -171,8 +201,9 @@ int nfdi_dnf_step(nfdi_dnf* c, long k, const double* x, size_t x_len, const doub
     return bad_length(c, call, "xd_k1", xd_k1_len, two, "the reference x_d(k+1) = [q_d; qd_d]");
   if (tau_len != size_t(n)) return bad_length(c, call, "tau_out", tau_len, n, "the torque u");
   nfdi::FlushSubnormals flush;
-  if (!c->observer) return c->law.step(k, x, xd_k, xd_k1, tau_out, c->error, sizeof c->error);
-  return estimated_step(c, k, x, xd_k, xd_k1, tau_out);
+  if (!c->observer && !c->predictor)
+    return c->law.step(k, x, xd_k, xd_k1, tau_out, c->error, sizeof c->error);
+  return extended_step(c, k, x, xd_k, xd_k1, tau_out);
 }
 
 int nfdi_dnf_notify_applied(nfdi_dnf* c, const double* u, size_t u_len) {
@@ -183,6 +214,7 @@ int nfdi_dnf_notify_applied(nfdi_dnf* c, const double* u, size_t u_len) {
     return bad_length(c, "nfdi_dnf_notify_applied", "u", u_len, c->law.n(), "the torque u");
   nfdi::FlushSubnormals flush;
   if (c->observer) c->observer->applied(u);  // the torque over the observer's next period
+  if (c->predictor) c->predictor->record(u);  // u(k), held over [t_k, t_k+1)
   c->law.notify_applied(u);
   return NFDI_OK;
 }
@@ -227,6 +259,14 @@ int nfdi_dnf_velocity_estimate(const nfdi_dnf* c, double* velocity, double* dist
     velocity[i] = c->observer->velocity()[i];
     disturbance[i] = c->observer->disturbance()[i];
   }
+  return NFDI_OK;
+}
+
+int nfdi_dnf_predicted_state(const nfdi_dnf* c, double* x_pred, size_t len) {
+  if (!c || !x_pred) return NFDI_E_NULL;
+  if (!c->predictor) return NFDI_E_UNSUPPORTED;
+  if (len != c->predicted.size()) return NFDI_E_LENGTH;
+  for (size_t i = 0; i < len; ++i) x_pred[i] = c->predicted[i];
   return NFDI_OK;
 }
 

@@ -28,11 +28,6 @@ const std::set<std::string> kGainFields = {
 const std::set<std::string> kTopFields = {
     "format", "format_version", "law_version", "written_by", "robot", "delta", "gains",
     "resolved", "model", "priors", "weights", "velocity_estimate", "predictor"};
-// The DNF's extensions that format version 1 reserves a field for and this library does not
-// implement: the file must say null (docs/src/deploy.md).
-const char* const kExtensions[][2] = {
-    {"predictor", "a latency predictor (the DNF told its loop's latency)"}};
-
 struct Reader {
   std::string file;  // for messages
 
@@ -300,6 +295,21 @@ void read_arrays(const Reader& rd, const Json& priors, const Json& weights, DnfD
   d.W_start = rd.array(rd.field(weights, "W_start", "weights"), {n, nr}, "weights.W_start");
 }
 
+// `where` (a model of velocity_estimate or predictor): the robot model its kind names
+// (RobotModel only), the robot's URDF, locked joints, per-body inertias and fingerprint
+void read_own_robot(const Reader& rd, const Json& model, const std::string& mw,
+                    const std::string& directory, int n, OwnRobotData& r) {
+  std::string mkind = rd.text(rd.field(model, "kind", mw), mw + ".kind");
+  if (mkind != "RobotModel")
+    rd.fail(NFDI_E_UNSUPPORTED, mw + ".kind = '" + mkind + "': this library runs a "
+                                     "controller's own model on a robot only (RobotModel; "
+                                     "the rule model is not implemented)");
+  r.name = rd.text(rd.field(model, "name", mw), mw + ".name");
+  r.fingerprint = rd.text(rd.field(model, "fingerprint", mw), mw + ".fingerprint");
+  read_urdf(rd, model, mw, directory, r.urdf_xml, r.locked);
+  r.inertias = rd.array(rd.field(model, "inertias", mw), {n, 13}, mw + ".inertias");
+}
+
 // velocity_estimate: null, or the extended-state observer on a robot model (theory.md §9.9)
 void read_estimate(const Reader& rd, const Json& ve, const std::string& directory,
                    DnfData& d) {
@@ -326,18 +336,64 @@ void read_estimate(const Reader& rd, const Json& ve, const std::string& director
     if (!(std::fabs(l[i] - want[i]) <= 1e-9 * std::fabs(want[i])))
       rd.bad(w + ".gains[" + std::to_string(i) + "] is not the gain of the bandwidth " +
              std::to_string(e.bandwidth) + " rad/s at delta " + std::to_string(dl));
-  const Json& model = rd.field(ve, "model", w);
-  const std::string mw = w + ".model";
-  std::string mkind = rd.text(rd.field(model, "kind", mw), mw + ".kind");
-  if (mkind != "RobotModel")
-    rd.fail(NFDI_E_UNSUPPORTED, mw + ".kind = '" + mkind + "': this library runs the observer "
-                                     "on a robot model only (RobotModel; the rule model is not "
-                                     "implemented)");
-  e.robot_name = rd.text(rd.field(model, "name", mw), mw + ".name");
-  e.fingerprint = rd.text(rd.field(model, "fingerprint", mw), mw + ".fingerprint");
-  read_urdf(rd, model, mw, directory, e.urdf_xml, e.locked);
-  e.inertias = rd.array(rd.field(model, "inertias", mw), {d.n, 13}, mw + ".inertias");
+  read_own_robot(rd, rd.field(ve, "model", w), w + ".model", directory, d.n, e.robot);
   e.on = true;
+}
+
+
+// L = d δ + ρ, 0 ≤ ρ < δ, as nfdi.control.latency_predictor.split_latency computes it (ρ within
+// 1e-9 δ of 0 or δ snapped to a whole period; nearbyint rounds half to even, as Python's round)
+void split_latency(double latency, double delta, int& periods, double& remainder) {
+  const double ratio = latency / delta, whole = std::nearbyint(ratio);
+  if (std::fabs(ratio - whole) <= 1e-9 * std::fmax(1.0, ratio)) {
+    periods = static_cast<int>(whole);
+    remainder = 0.0;
+    return;
+  }
+  const double d = std::floor(ratio);
+  periods = static_cast<int>(d);
+  remainder = latency - d * delta;
+}
+
+// The most periods of latency this library holds torques for (the ring is allocated at
+// construction: (d + 1) n doubles)
+constexpr double kMaxPeriods = 100000;
+
+// predictor: null, or the state predictor on a robot model (theory.md §9.10)
+void read_predictor(const Reader& rd, const Json& pr, const std::string& directory,
+                    DnfData& d) {
+  if (pr.is_null()) return;
+  const std::string w = "predictor";
+  PredictorData& p = d.predictor;
+  std::string kind = rd.text(rd.field(pr, "kind", w), w + ".kind");
+  if (kind != "state predictor")
+    rd.fail(NFDI_E_UNSUPPORTED, w + ".kind = '" + kind + "' is not the state predictor this "
+                                    "library implements");
+  for (const char* key : {"horizon", "torques"}) {
+    const std::string want = std::string(key) == "horizon" ? "min(t_k, L)"
+                                                           : "applied (after the clip)";
+    std::string got = rd.text(rd.field(pr, key, w), w + "." + key);
+    if (got != want)
+      rd.fail(NFDI_E_UNSUPPORTED, w + "." + key + " = '" + got + "' is not what this library "
+                                      "implements ('" + want + "')");
+  }
+  p.latency = rd.number(rd.field(pr, "latency", w), w + ".latency");
+  if (!(p.latency >= 0)) rd.bad(w + ".latency (L) must be ≥ 0 seconds");
+  if (p.latency / d.delta > kMaxPeriods)
+    rd.fail(NFDI_E_UNSUPPORTED, w + ".latency = " + std::to_string(p.latency) + " s is more "
+                                    "than 100000 control periods");
+  const int periods = rd.integer(rd.field(pr, "periods", w), w + ".periods");
+  const double remainder = rd.number(rd.field(pr, "remainder", w), w + ".remainder");
+  split_latency(p.latency, d.delta, p.periods, p.remainder);
+  if (periods != p.periods)
+    rd.bad(w + ".periods = " + std::to_string(periods) + " is not the whole periods of the "
+           "latency (" + std::to_string(p.periods) + " at delta " + std::to_string(d.delta) +
+           ")");
+  if (remainder != p.remainder)
+    rd.bad(w + ".remainder is not latency - periods * delta (" + std::to_string(p.remainder) +
+           " s)");
+  read_own_robot(rd, rd.field(pr, "model", w), w + ".model", directory, d.n, p.robot);
+  p.on = true;
 }
 
 }  // namespace
@@ -370,15 +426,8 @@ DnfData read_data_directory(const std::string& directory) {
     if (!kTopFields.count(key))
       rd.fail(NFDI_E_UNSUPPORTED, "field \"" + key + "\" is not part of format version " +
                                       std::to_string(NFDI_DNF_FORMAT_VERSION));
-  for (const auto& ext : kExtensions) {
-    if (!doc.has(ext[0])) rd.bad(std::string("the document has no field \"") + ext[0] + "\"");
-    const Json& value = doc.at(ext[0], "the document");
-    if (!value.is_null())
-      rd.fail(NFDI_E_UNSUPPORTED,
-              std::string(ext[0]) + " = " + value.describe() + ": the file's DNF uses " +
-                  ext[1] + ", which this library (law version " +
-                  std::to_string(NFDI_DNF_LAW_VERSION) + ") does not implement");
-  }
+  for (const char* key : {"velocity_estimate", "predictor"})  // null: not run
+    if (!doc.has(key)) rd.bad(std::string("the document has no field \"") + key + "\"");
   DnfData d;
   read_robot(rd, rd.field(doc, "robot", "the document"), directory, d);
   read_gains(rd, rd.field(doc, "gains", "the document"), rd.field(doc, "resolved", "the document"),
@@ -389,6 +438,7 @@ DnfData read_data_directory(const std::string& directory) {
   read_arrays(rd, rd.field(doc, "priors", "the document"), rd.field(doc, "weights", "the document"),
               d);
   read_estimate(rd, rd.field(doc, "velocity_estimate", "the document"), directory, d);
+  read_predictor(rd, rd.field(doc, "predictor", "the document"), directory, d);
   return d;
 }
 

@@ -27,16 +27,33 @@ struct Entry {
   int a, b;    // 0-based; b = 0 for g; a <= b for D
 };
 
+// A robot a controller's own model runs on (nfdi.control.own_model.RobotModel): the robot the
+// DNF's physical priors were fitted to, built from its URDF text and locked joints, its bodies'
+// inertias replaced by the file's (the perturbed robot exists only in memory on the Python
+// side), its fingerprint checked (own_robot.hpp).
+struct OwnRobotData {
+  std::string name, fingerprint, urdf_xml;
+  std::vector<LockedJoint> locked;
+  std::vector<double> inertias;       // n × 13: mass, centre of mass (3), inertia (3 × 3)
+};
+
 // The velocity estimate of docs/src/theory.md §9.9 (nfdi.control.velocity_estimate): an
 // extended-state observer on the robot the DNF's physical priors were fitted to.
 struct VelocityEstimateData {
   bool on = false;                    // the file's DNF runs it (velocity_estimate not null)
   double bandwidth = 0.0;             // ω_o (rad/s)
   double l1 = 0.0, l2 = 0.0, l3 = 0.0;  // the observer gains (poles at exp(−ω_o δ))
-  // the observer's own model: a robot built from its URDF text, locked joints, inertias
-  std::string robot_name, fingerprint, urdf_xml;
-  std::vector<LockedJoint> locked;
-  std::vector<double> inertias;       // n × 13: mass, centre of mass (3), inertia (3 × 3)
+  OwnRobotData robot;                 // the observer's own model
+};
+
+// The latency predictor of docs/src/theory.md §9.10 (nfdi.control.latency_predictor): the
+// DNF's own robot model run forward over min(t_k, L) from the delayed measurement.
+struct PredictorData {
+  bool on = false;                    // the file's DNF runs it (predictor not null)
+  double latency = 0.0;               // L (s), the latency the DNF is told
+  int periods = 0;                    // d, L = d δ + ρ
+  double remainder = 0.0;             // ρ, 0 ≤ ρ < δ
+  OwnRobotData robot;                 // the predictor's own model
 };
 
 struct DnfData {
@@ -78,6 +95,7 @@ struct DnfData {
   // weights in the paper's layout (n, (3n+1) m), row-major: W_0 (empty: 0) and Ŵ(0)
   std::vector<double> W0, W_start;
   VelocityEstimateData estimate;
+  PredictorData predictor;
 };
 
 DnfData read_data_directory(const std::string& directory);

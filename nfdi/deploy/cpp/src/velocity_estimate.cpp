@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "nfdi/dnf.h"
+#include "own_robot.hpp"
 
 namespace nfdi {
 
@@ -10,24 +10,7 @@ VelocityObserver::VelocityObserver(const DnfData& d)
     : n_(d.n), delta_(d.delta), l1_(d.estimate.l1), l2_(d.estimate.l2), l3_(d.estimate.l3),
       q_(d.n, 0.0), v_(d.n, 0.0), d_(d.n, 0.0), u_(d.n, 0.0), q_next_(d.n, 0.0),
       v_next_(d.n, 0.0), d_next_(d.n, 0.0), a_(d.n, 0.0) {
-  const VelocityEstimateData& e = d.estimate;
-  robot_.reset(new ArmModel(e.urdf_xml, e.locked));
-  if (robot_->n() != n_)
-    throw DataError(NFDI_E_MISMATCH, "the velocity estimate's URDF builds an arm of " +
-                                         std::to_string(robot_->n()) + " joints; the DNF has " +
-                                         std::to_string(n_));
-  for (int j = 0; j < n_; ++j)
-    if (robot_->joint_names()[j] != d.joint_names[j])
-      throw DataError(NFDI_E_MISMATCH, "joint " + std::to_string(j) + " of the velocity "
-                                       "estimate's arm is '" + robot_->joint_names()[j] +
-                                       "'; the DNF's is '" + d.joint_names[j] + "'");
-  robot_->set_inertias(e.inertias);
-  const std::string mine = robot_->fingerprint();
-  if (mine != e.fingerprint)
-    throw DataError(NFDI_E_MISMATCH,
-                    "the velocity estimate's robot '" + e.robot_name + "' (its URDF with the "
-                    "file's inertias) has fingerprint " + mine + ", not " + e.fingerprint +
-                    " as the data file says: write the data directory again");
+  robot_ = build_own_robot(d.estimate.robot, d, "the velocity estimate");
 }
 
 void VelocityObserver::reset(const double* x0) noexcept {

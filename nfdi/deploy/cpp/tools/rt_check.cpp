@@ -8,7 +8,8 @@
 //    given bad inputs (NaN, inf, 1e308, wrong lengths, NULL); the
 //    guarded build (NFDI_EIGEN_GUARD) also runs that region under Eigen's
 //    set_is_malloc_allowed(false) with Eigen's asserts counted;
-// 2. bad inputs: each returns its error code and leaves x̂, Ŵ, p, h and the flags unchanged;
+// 2. bad inputs: each returns its error code and leaves x̂, Ŵ, p, h, the flags, the velocity
+//    estimate and the latency predictor's x̌ unchanged (those the data file's DNF runs);
 // 3. threads: two instances stepped in two threads at once give, bit for bit, the torques and
 //    the weights of one instance stepped alone;
 // 4. the floating-point environment: the caller's MXCSR is the same after a step.
@@ -67,21 +68,23 @@ nfdi_dnf* create(const char* dir) {
 struct Snapshot {
   explicit Snapshot(const nfdi_dnf* c)
       : x_hat(2 * nfdi_dnf_joints(c)), W(nfdi_dnf_weight_count(c)),
-        estimate(2 * nfdi_dnf_joints(c)) {}
+        estimate(2 * nfdi_dnf_joints(c)), predicted(2 * nfdi_dnf_joints(c)) {}
   void take(const nfdi_dnf* c) {
     nfdi_dnf_dnf_state(c, x_hat.data(), x_hat.size());
     nfdi_dnf_weights(c, W.data(), W.size());
     nfdi_dnf_status(c, &status);
     const size_t n = estimate.size() / 2;  // the velocity estimate's q̌̇, ď (if it runs one)
     nfdi_dnf_velocity_estimate(c, estimate.data(), estimate.data() + n, n);
+    nfdi_dnf_predicted_state(c, predicted.data(), predicted.size());  // if it runs one
   }
   bool same(const Snapshot& o) const {
     return std::memcmp(x_hat.data(), o.x_hat.data(), x_hat.size() * 8) == 0 &&
            std::memcmp(W.data(), o.W.data(), W.size() * 8) == 0 &&
            std::memcmp(estimate.data(), o.estimate.data(), estimate.size() * 8) == 0 &&
+           std::memcmp(predicted.data(), o.predicted.data(), predicted.size() * 8) == 0 &&
            std::memcmp(&status, &o.status, sizeof status) == 0;
   }
-  std::vector<double> x_hat, W, estimate;
+  std::vector<double> x_hat, W, estimate, predicted;
   nfdi_dnf_status_info status{};
 };
 

@@ -144,6 +144,12 @@ NFDI_API int nfdi_dnf_terms(const nfdi_dnf *c, double *u_Ic, double *u_Ia, doubl
  * library hands the law [q_m; q̌̇] itself, and nfdi_dnf_notify_applied feeds the observer. */
 NFDI_API int nfdi_dnf_velocity_estimate(const nfdi_dnf *c, double *velocity,
                                         double *disturbance, size_t len);
+/* The latency predictor's x̌(k) (2n) of the last step taken (x(0) after a reset), when the
+ * data file's DNF was told its loop latency L (docs/src/theory.md §9.10); NFDI_E_UNSUPPORTED
+ * when it was not. With the predictor, nfdi_dnf_step takes the delayed measurement (of the
+ * state at t_k − L) and hands the law x̌(k): the DNF's own robot model run forward over
+ * min(t_k, L) under the torques nfdi_dnf_notify_applied reported (call it every period). */
+NFDI_API int nfdi_dnf_predicted_state(const nfdi_dnf *c, double *x_pred, size_t len);
 /* The effort limits the law was told (n; +inf where unlimited), as the data file records. */
 NFDI_API int nfdi_dnf_effort_limit(const nfdi_dnf *c, double *out, size_t len);
 

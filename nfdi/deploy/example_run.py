@@ -54,20 +54,22 @@ def run_example(program: str | Path, project: str | Path, *, duration: float | N
     return ExampleRun(rows[:, 1 : 1 + n], rows[:-1, 1 + n :], proc.stdout)
 
 
-def python_mujoco_loop(arm: Any, duration: float, seed: int, *, nudge: float = 0.0) -> Any:
-    """nfdi's Python loop of ``arm``'s DNF on the MuJoCo plant (the project's scenario; x(0)
-    + ``nudge`` on joint 1)."""
+def python_mujoco_loop(arm: Any, duration: float, seed: int, *, nudge: float = 0.0,
+                       controller: str = "dnf", latency: float = 0.0) -> Any:
+    """nfdi's Python loop of ``arm``'s ``controller`` on the MuJoCo plant (the project's
+    scenario, with its measurement latency; x(0) + ``nudge`` on joint 1)."""
+    from nfdi.deploy.project import deploy_scenario
     from nfdi.sim.closed_loop import simulate
 
-    scenario = arm.scenario(duration)
+    scenario = deploy_scenario(arm, duration, latency)
     if nudge:
         x0 = np.array(scenario.x0, dtype=float)
         x0[0] += nudge
         scenario = scenario.replace(x0=tuple(x0))
     from nfdi.sim.mujoco_plant import MuJoCoPlant
 
-    controller = arm.controller("dnf", seed=seed, scenario=scenario)
-    return simulate(MuJoCoPlant(arm.robot), controller, scenario, progress=False)
+    ctrl = arm.controller(controller, seed=seed, scenario=scenario)
+    return simulate(MuJoCoPlant(arm.robot), ctrl, scenario, progress=False)
 
 
 def tracking_errors(q: np.ndarray, q_d: np.ndarray, t: np.ndarray,
@@ -108,10 +110,17 @@ class ExampleParity:
 def example_parity(program: str | Path, arm: Any, project: str | Path, *, duration: float,
                    seed: int) -> ExampleParity:
     """Run the example of ``project`` (written by ``arm.deploy(project, seed=seed, duration=
-    duration)``) and the Python loop, and compare (module docstring)."""
+    duration)``) and the Python loop of the project's controller and latency (its
+    nfdi-deploy.json), and compare (module docstring)."""
+    import json
+
+    from nfdi.deploy.project import RECORD
+
+    record = json.loads((Path(project) / RECORD).read_text())
+    loop = {"controller": record["controller"], "latency": record.get("latency", 0.0)}
     example = run_example(program, project, duration=duration)
-    python = python_mujoco_loop(arm, duration, seed)
-    nudged = python_mujoco_loop(arm, duration, seed, nudge=_NUDGE)
+    python = python_mujoco_loop(arm, duration, seed, **loop)
+    nudged = python_mujoco_loop(arm, duration, seed, nudge=_NUDGE, **loop)
     if example.q.shape != python.q.shape:
         raise NfdiError(f"the example ran {example.q.shape[0] - 1} periods, the Python loop "
                         f"{python.q.shape[0] - 1}")

@@ -150,3 +150,27 @@ def test_the_example_tracks_as_the_python_loop_on_mujoco(cpp_build, ur5_arm, tmp
     out = parity.example.output
     assert "tracking error" in out and "nfdi_dnf_step time" in out
     assert f"{errors['max_after'][0]:.4e}" in out  # the printed errors are the Python loop's
+
+
+@pytest.mark.roundoff
+@pytest.mark.parametrize("latency", [0.004, 0.007])  # L = ρ < δ = 5 ms; L = δ + 2 ms
+def test_the_example_with_the_latency_predictor_tracks_as_the_python_loop(
+        cpp_build, ur5_arm, tmp_path, latency):
+    """``nfdi deploy --controller dnf+pred --latency L``: the example's loop hands the library
+    the measurement L old (loop.cfg's latency; sampled inside a period for L not a multiple of
+    δ), the library predicts; max|Δq| against nfdi's Python loop of dnf+pred on MuJoCo with
+    the same latency ≤ max(1e-9 rad, 10 × its own drift from x(0) + 1e-13), as above."""
+    from nfdi.deploy.build import EXAMPLE
+    from nfdi.deploy.example_run import example_parity
+
+    if EXAMPLE not in cpp_build.programs:
+        pytest.skip("mujoco is not installed")
+    project = ur5_arm.deploy(tmp_path / "p", controller="dnf+pred", seed=0, duration=1.0,
+                             latency=latency)
+    assert f"latency {latency!r}" in (project / "example" / "loop.cfg").read_text()
+    assert json.loads((project / "data" / "dnf.json").read_text())["predictor"]["latency"] == \
+        latency
+    parity = example_parity(cpp_build.programs[EXAMPLE], ur5_arm, project, duration=1.0, seed=0)
+    print(f"L {latency}: |Δq| {parity.dq:.2e}, drift {parity.drift:.2e}")
+    assert parity.python.meta["status"] == "completed"
+    assert parity.ok, (parity.dq, parity.drift)

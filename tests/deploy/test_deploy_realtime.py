@@ -37,7 +37,8 @@ def recorded(request, tmp_path_factory):
     if request.param == "ur5-encoder":
         assert json.loads((out / "dnf.json").read_text())["velocity_estimate"] is not None
     if name == "dnf+pred":
-        assert json.loads((out / "dnf.json").read_text())["predictor"]["latency"] == scenario.measurement_latency > 0
+        told = json.loads((out / "dnf.json").read_text())["predictor"]["latency"]
+        assert told == scenario.measurement_latency > 0
     return request.param, out, int(run.saturated.sum())
 
 

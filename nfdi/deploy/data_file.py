@@ -63,8 +63,8 @@ def _limits(values: Any) -> list[float | None]:
 
 #: The DNF's extensions beyond the paper's law that the data file has a field for (null: not
 #: run): the velocity estimate (theory.md §9.9: an extended-state observer on a robot model,
-#: no loop latency) and the latency predictor (theory.md §9.10: the state predictor on a robot
-#: model).
+#: its torques aligned to the loop latency the DNF is told) and the latency predictor
+#: (theory.md §9.10: the state predictor on a robot model).
 EXTENSIONS = ("velocity_estimate", "predictor")
 #: The URDF text of the latency predictor's robot (as the observer's: the arm's URDF; its
 #: perturbed inertias are in ``dnf.json``).
@@ -80,12 +80,6 @@ def _unwrap(controller: Any) -> tuple[Any, Any, Any]:
 
     estimating = predicting = None
     if type(controller) is VelocityEstimating:
-        if controller.latency != 0.0:
-            raise ConfigError(
-                f"the DNF's velocity estimate is aligned to a loop latency of "
-                f"{controller.latency} s: the C++ library implements the estimate without "
-                f"latency (and the latency predictor without an estimate); deploy the DNF "
-                f"with one of the two")
         _check_robot_model(controller.observer.model, "velocity estimate",
                            "velocity_estimate={'model': 'robot'}")
         estimating, controller = controller, controller.inner
@@ -197,9 +191,10 @@ def data_document(controller: DNFController, *, effort_limit: Any = None) -> tup
 
     Args:
         controller: nfdi's DNF controller (``DNFController``, not a subclass), the DNF
-            behind its velocity estimate (``VelocityEstimating``, on a robot model, no
-            latency: the DNF's default on an encoder that differences velocity), or behind
-            its latency predictor (``Predicting``, on a robot model: ``dnf+pred``).
+            behind its velocity estimate (``VelocityEstimating``, on a robot model: the
+            DNF's default on an encoder that differences velocity), behind its latency
+            predictor (``Predicting``, on a robot model: ``dnf+pred``), or behind both (the
+            estimate outermost: ``dnf+pred`` on an encoder with a latency).
         effort_limit: the effort limits (n,) the law is told; default the robot's URDF limits
             (inf: unlimited).
 

@@ -128,13 +128,14 @@ def test_writes_the_velocity_estimate_and_its_robot(paper_dnf):
     assert doc["predictor"] is None
 
 
-def test_refuses_an_estimate_it_does_not_implement(paper_dnf):
-    """The estimate aligned to a loop latency, or on the rule model, is refused by name."""
+def test_refuses_an_estimate_on_the_rule_model(paper_dnf):
+    """The estimate on the rule model is refused by name; aligned to a loop latency it is
+    written with that latency."""
     from nfdi.control.own_model import RobotModel, RuleModel
 
     robot = paper_dnf.model.robot
-    with pytest.raises(ConfigError, match="aligned to a loop latency of 0.02 s"):
-        data_document(_estimating_dnf(paper_dnf, RobotModel(robot), latency=0.02))
+    doc, _ = data_document(_estimating_dnf(paper_dnf, RobotModel(robot), latency=0.02))
+    assert doc["velocity_estimate"]["torque_latency"] == 0.02
     with pytest.raises(ConfigError, match="runs it on a robot model only"):
         data_document(_estimating_dnf(paper_dnf, RuleModel(paper_dnf)))
 

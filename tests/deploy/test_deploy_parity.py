@@ -94,6 +94,30 @@ def test_replay_parity_with_the_predictor_on_its_own_torques(cpp_build, tmp_path
     assert 0.0 < parity.dx_predicted <= 1e-12
 
 
+def _encoder_with_latency():
+    """ur5's encoder run (2¹⁶ counts/rev, velocity by difference) measured 7 ms late (δ = 5 ms:
+    L = δ + 2 ms), 3 s, seed 0: ``dnf+pred`` runs the velocity estimate (its torques aligned
+    to L) in front of the latency predictor in front of the DNF."""
+    arm, scenario, _, plant = parity_run("ur5", "encoder", 0, 3.0)
+    scenario = scenario.replace(measurement_latency=0.007)
+    return arm, scenario, arm.controller("dnf+pred", seed=0, scenario=scenario), plant
+
+
+def test_replay_parity_with_the_estimate_and_the_predictor(cpp_build, tmp_path):
+    """The estimate aligned to the latency (the torque held over the period its measurement
+    closes, blended over ρ) and the predictor, both in C++: the same bounds, q̌̇ and x̌ within
+    the x̂ bound (the torque history shared, as above; both bit for bit here). The realigned
+    steps after the 2 clips run inside the compared region."""
+    from nfdi.control.velocity_estimate import VelocityEstimating
+
+    controller = _encoder_with_latency()[2]
+    assert type(controller) is VelocityEstimating and controller.latency == 0.007
+    assert type(controller.inner).__name__ == "Predicting"
+    parity = _replay(cpp_build, _encoder_with_latency, tmp_path, shared_torque=True)
+    assert parity.dv_estimate <= 1e-12 and parity.dx_predicted <= 1e-12
+    assert parity.counts["saturated"] > 0
+
+
 @pytest.mark.parametrize(("arm", "scenario"), [("two_link", "paper"), ("ur5", "initial-error"),
                                                ("panda", "initial-error"), ("ur5", "encoder")])
 def test_closed_loop_parity(cpp_build, tmp_path, arm, scenario):

@@ -3,8 +3,8 @@ closed-loop run): no allocation in reset, step and notify_applied (a counting al
 Eigen's EIGEN_RUNTIME_NO_MALLOC guard in a second build), bad input refused with the state
 unchanged, two instances in two threads equal to one alone, the caller's MXCSR restored; on
 ur5 with an encoder the DNF runs its velocity estimate (theory.md §9.9), on ur5 with a 2-ms
-and a 5-ms measurement latency (δ = 5 ms: L = ρ, L = δ) ``dnf+pred`` runs its latency predictor
-(§9.10), inside the counted region too."""
+measurement latency (δ = 5 ms: L = ρ) ``dnf+pred`` runs its latency predictor (§9.10), and on
+the encoder 7 ms late both (L = δ + 2 ms), inside the counted region too."""
 
 from __future__ import annotations
 
@@ -22,19 +22,25 @@ pytestmark = pytest.mark.filterwarnings("ignore::nfdi.errors.StateBoxWarning")
 
 
 @pytest.fixture(scope="module", params=["ur5-initial-error", "two_link-paper",
-                                                   "ur5-encoder", "ur5-latency-2ms",
-                                                   "ur5-latency-5ms"])
+                                        "ur5-encoder", "ur5-latency-2ms", "ur5-encoder-7ms"])
 def recorded(request, tmp_path_factory):
     """A data directory and a 1-s replay of its closed loop (ur5's raw start clips; with the
-    encoder the data file carries the velocity estimate)."""
-    name = "dnf+pred" if "latency" in request.param else "dnf"
-    arm, scenario, controller, plant = parity_run(*request.param.split("-", 1), 0, 1.0, name)
+    encoder the data file carries the velocity estimate; told a latency, the predictor:
+    2 ms = ρ < δ, and on the encoder 7 ms = δ + 2 ms, the estimate's torques aligned to it)."""
+    name = "dnf+pred" if request.param.endswith("ms") else "dnf"
+    if request.param == "ur5-encoder-7ms":
+        arm, scenario, _, plant = parity_run("ur5", "encoder", 0, 1.0)
+        scenario = scenario.replace(measurement_latency=0.007)
+        controller = arm.controller(name, seed=0, scenario=scenario)
+    else:
+        arm, scenario, controller, plant = parity_run(*request.param.split("-", 1), 0, 1.0,
+                                                      name)
     run = record_run(controller, plant, scenario)
     out = tmp_path_factory.mktemp(request.param)
     fresh = arm.controller(name, seed=0, scenario=scenario)
     write_data_directory(fresh, out, effort_limit=loop_effort_limit(arm.robot, scenario))
     write_replay(run.replay, out / "replay.bin")
-    if request.param == "ur5-encoder":
+    if "encoder" in request.param:
         assert json.loads((out / "dnf.json").read_text())["velocity_estimate"] is not None
     if name == "dnf+pred":
         told = json.loads((out / "dnf.json").read_text())["predictor"]["latency"]

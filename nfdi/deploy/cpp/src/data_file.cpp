@@ -295,6 +295,24 @@ void read_arrays(const Reader& rd, const Json& priors, const Json& weights, DnfD
   d.W_start = rd.array(rd.field(weights, "W_start", "weights"), {n, nr}, "weights.W_start");
 }
 
+// L = d δ + ρ, 0 ≤ ρ < δ, as nfdi.control.latency_predictor.split_latency computes it (ρ within
+// 1e-9 δ of 0 or δ snapped to a whole period; nearbyint rounds half to even, as Python's round)
+void split_latency(double latency, double delta, int& periods, double& remainder) {
+  const double ratio = latency / delta, whole = std::nearbyint(ratio);
+  if (std::fabs(ratio - whole) <= 1e-9 * std::fmax(1.0, ratio)) {
+    periods = static_cast<int>(whole);
+    remainder = 0.0;
+    return;
+  }
+  const double d = std::floor(ratio);
+  periods = static_cast<int>(d);
+  remainder = latency - d * delta;
+}
+
+// The most periods of latency this library holds torques for (the ring is allocated at
+// construction: (d + 1) n doubles)
+constexpr double kMaxPeriods = 100000;
+
 // `where` (a model of velocity_estimate or predictor): the robot model its kind names
 // (RobotModel only), the robot's URDF, locked joints, per-body inertias and fingerprint
 void read_own_robot(const Reader& rd, const Json& model, const std::string& mw,
@@ -320,11 +338,12 @@ void read_estimate(const Reader& rd, const Json& ve, const std::string& director
   if (kind != "extended-state observer")
     rd.fail(NFDI_E_UNSUPPORTED, w + ".kind = '" + kind + "' is not the extended-state observer "
                                     "this library implements");
-  double latency = rd.number(rd.field(ve, "torque_latency", w), w + ".torque_latency");
-  if (latency != 0.0)
-    rd.fail(NFDI_E_UNSUPPORTED, w + ".torque_latency = " + std::to_string(latency) +
-                                    ": an observer aligned to a loop latency (the DNF told its "
-                                    "latency) is not implemented by this library");
+  e.torque_latency = rd.number(rd.field(ve, "torque_latency", w), w + ".torque_latency");
+  if (!(e.torque_latency >= 0)) rd.bad(w + ".torque_latency (L) must be ≥ 0 seconds");
+  if (e.torque_latency / d.delta > kMaxPeriods)
+    rd.fail(NFDI_E_UNSUPPORTED, w + ".torque_latency = " + std::to_string(e.torque_latency) +
+                                    " s is more than 100000 control periods");
+  split_latency(e.torque_latency, d.delta, e.periods, e.remainder);
   e.bandwidth = rd.number(rd.field(ve, "bandwidth", w), w + ".bandwidth");
   if (!(e.bandwidth > 0)) rd.bad(w + ".bandwidth must be > 0");
   std::vector<double> l = rd.vector(rd.field(ve, "gains", w), 3, w + ".gains");
@@ -340,24 +359,6 @@ void read_estimate(const Reader& rd, const Json& ve, const std::string& director
   e.on = true;
 }
 
-
-// L = d δ + ρ, 0 ≤ ρ < δ, as nfdi.control.latency_predictor.split_latency computes it (ρ within
-// 1e-9 δ of 0 or δ snapped to a whole period; nearbyint rounds half to even, as Python's round)
-void split_latency(double latency, double delta, int& periods, double& remainder) {
-  const double ratio = latency / delta, whole = std::nearbyint(ratio);
-  if (std::fabs(ratio - whole) <= 1e-9 * std::fmax(1.0, ratio)) {
-    periods = static_cast<int>(whole);
-    remainder = 0.0;
-    return;
-  }
-  const double d = std::floor(ratio);
-  periods = static_cast<int>(d);
-  remainder = latency - d * delta;
-}
-
-// The most periods of latency this library holds torques for (the ring is allocated at
-// construction: (d + 1) n doubles)
-constexpr double kMaxPeriods = 100000;
 
 // predictor: null, or the state predictor on a robot model (theory.md §9.10)
 void read_predictor(const Reader& rd, const Json& pr, const std::string& directory,

@@ -43,6 +43,10 @@ struct VelocityEstimateData {
   bool on = false;                    // the file's DNF runs it (velocity_estimate not null)
   double bandwidth = 0.0;             // ω_o (rad/s)
   double l1 = 0.0, l2 = 0.0, l3 = 0.0;  // the observer gains (poles at exp(−ω_o δ))
+  // the loop latency L = d δ + ρ the DNF is told: the observer is fed the torque held over the
+  // period its measurement closes (0: u(k−1))
+  double torque_latency = 0.0, remainder = 0.0;
+  int periods = 0;
   OwnRobotData robot;                 // the observer's own model
 };
 

@@ -7,6 +7,11 @@
 //   correct:  ε = q_m(k) − (q̌ + δ q̌̇ + ½ δ² a)
 //             q̌ = q_m(k) − (1 − l₁) ε,   q̌̇ = q̌̇ + δ a + l₂ ε,   ď = ď + l₃ ε
 //
+// Told the loop latency L = d δ + ρ (the DNF behind its latency predictor too), the
+// measurement closes the period [t_k − L − δ, t_k − L], so the observer is fed the torque held
+// over it (nfdi.control.velocity_estimate.VelocityEstimating._held_torque): after u(k−1) was
+// applied, u(k−1−d), blended with u(k−2−d) over ρ, (ρ u(k−2−d) + (δ − ρ) u(k−1−d)) / δ; none
+// before u(d) was applied.
 // The law is handed [q_m(k); q̌̇(k)]. Before any torque was applied the estimate is the
 // measurement (q̌ = q_m, q̌̇ as measured at the reset). propose() computes the estimate
 // without moving the state; commit() moves it (the C interface commits only a step the law
@@ -35,11 +40,15 @@ class VelocityObserver {
   const std::vector<double>& disturbance() const { return d_; }  // ď
 
  private:
-  int n_;
-  double delta_, l1_, l2_, l3_;
+  const double* applied_back(long back) const;    // u(k − back) of the ring, back ≥ 1
+
+  int n_, periods_;
+  double delta_, l1_, l2_, l3_, latency_, remainder_;
   std::unique_ptr<ArmModel> robot_;
-  std::vector<double> q_, v_, d_, u_;             // q̌, q̌̇, ď, u(k−1)
+  std::vector<double> q_, v_, d_, u_;             // q̌, q̌̇, ď, the torque of the period
   std::vector<double> q_next_, v_next_, d_next_, a_;
+  std::vector<double> ring_;                      // with L > 0: the last d + 2 applied torques
+  long recorded_ = 0;                             // torques applied since the reset
   bool have_u_ = false;
 };
 

@@ -19,7 +19,8 @@
  *
  * Real time: after nfdi_dnf_create returns, nfdi_dnf_reset, nfdi_dnf_step and
  * nfdi_dnf_notify_applied allocate no memory, throw no exception, take no lock and do no I/O;
- * each does a fixed amount of work (no iteration, no search).
+ * each does a fixed amount of work (no iteration, no search; with the latency predictor at most
+ * d + 1 forward-dynamics calls per step, L = d δ + ρ, fixed by the data file).
  * An instance holds all of its state: instances in different threads need no locking; one
  * instance must not be called from two threads at once. nfdi_dnf_create reads files and
  * allocates: call it before the loop.
@@ -109,7 +110,9 @@ NFDI_API int nfdi_dnf_step(nfdi_dnf *c, long k, const double *x, size_t x_len,
  * next learning update is skipped, and with after_clip "realign" (nfdi's default; the paper's
  * gains say "assigned") the DNF state for the next step moves by its own model's response to
  * the torque it did not get, q̂̇(k+1) += M̂⁻¹ (u − u_c) (once per step). Call it after every
- * step (a loop that never clips may skip it; the last call's flag holds until the next). */
+ * step (a loop that never clips may skip it, unless the DNF runs the latency predictor or
+ * the velocity estimate, whose models take these torques; the last call's flag holds until
+ * the next). */
 NFDI_API int nfdi_dnf_notify_applied(nfdi_dnf *c, const double *u, size_t u_len);
 
 /* The same flag given directly (nonzero: clipped), for a caller that knows only whether. */

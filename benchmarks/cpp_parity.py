@@ -14,8 +14,8 @@ port), 10 s; seeds 0–4
     x(k), x_d(k), x_d(k+1) and applied torque (with the latency predictor both are told the
     torque the C library's loop applies, so that the predictors hold the same torque history:
     ``replay_parity(shared_torque=True)``; beside it the replay on each side's own torques
-    and the Python law's own drift told its torque × (1 + 1e-14)): the worst per-step |Δu| / max|u|,
-    |ΔŴ| / max|Ŵ|, |Δx̂| / (1 + |x̂|) (with the estimate |Δq̌̇| / (1 + |q̌̇|), with the
+    and the Python law's own drift told its own torque × (1 + 1e-14)): the worst per-step
+    |Δu| / max|u|, |ΔŴ| / max|Ŵ|, |Δx̂| / (1 + |x̂|) (with the estimate |Δq̌̇| / (1 + |q̌̇|), with the
     predictor the predicted state's |Δx̌| / (1 + |x̌|), both held to the x̂ bound), the
     flag counts (sector hit, saturated, learning frozen,
     realigned) and the flags that differ (away from / near a switch);
@@ -109,18 +109,20 @@ def python_floor(python, run) -> tuple[float, float]:
 
 
 def python_torque_drift(make, run) -> float:
-    """max_k |Δu(k)| / max|u| of the Python controller replayed on ``run`` told its recorded
-    torque × (1 + 1e-14) against the recorded commands: the law's own sensitivity to a
-    round-off change of the torque history its latency predictor holds."""
+    """max_k |Δu(k)| / max|u| of the Python controller replayed on ``run`` told its own
+    torque × (1 + 1e-14), clipped, at every step (as the C library is told its own in the
+    replay on each side's own torques) against the recorded commands: the law's own
+    sensitivity to a round-off change of the torque history its latency predictor holds."""
     python = make()
-    rp = run.replay
+    rp, effort = run.replay, run.effort_limit
     python.reset(rp.x[0], rp.xd[0])
     du = 0.0
     with blas_thread_limit(1):
         for k in range(rp.steps):
             u = python.step(k, rp.x[k], rp.xd[k], rp.xd1[k])
             du = max(du, float(np.abs(u - run.commanded[k]).max()))
-            python.notify_applied(rp.applied[k] * (1.0 + 1e-14), bool(run.saturated[k]))
+            told = np.minimum(np.maximum(u * (1.0 + 1e-14), -effort), effort)
+            python.notify_applied(told, not np.array_equal(told, u))
     return du / float(np.abs(run.commanded).max())
 
 
@@ -203,8 +205,8 @@ def main() -> int:
                   flush=True)
             if r["shared_torque"]:
                 print(f"{'':<28}predictor: replay with the torque history shared; on each "
-                      f"side's own torques |Δu| {r['du_own_torques']:.1e}, the Python law "
-                      f"told its torque x (1 + 1e-14): |Δu| {r['python_torque_drift_du']:.1e}",
+                      f"side's own torques |Δu| {r['du_own_torques']:.1e}, the Python law told "
+                      f"its own torque x (1 + 1e-14): |Δu| {r['python_torque_drift_du']:.1e}",
                       flush=True)
             if r["dq_before"] is not None:
                 print(f"{'':<28}encoder: first differing measurement at step "

@@ -121,8 +121,9 @@ def python_torque_drift(make, run) -> float:
         for k in range(rp.steps):
             u = python.step(k, rp.x[k], rp.xd[k], rp.xd1[k])
             du = max(du, float(np.abs(u - run.commanded[k]).max()))
-            told = np.minimum(np.maximum(u * (1.0 + 1e-14), -effort), effort)
-            python.notify_applied(told, not np.array_equal(told, u))
+            nudged = u * (1.0 + 1e-14)
+            told = np.minimum(np.maximum(nudged, -effort), effort)
+            python.notify_applied(told, not np.array_equal(told, nudged))  # clipped or not
     return du / float(np.abs(run.commanded).max())
 
 

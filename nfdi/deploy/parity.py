@@ -210,11 +210,12 @@ def replay_parity(python: Any, cpp: Any, run: RecordedRun, *,
     own. With ``shared_torque`` the Python controller is told that same torque (and whether
     it clipped the C++ command): the latency predictor's torque history is an input of the
     step (theory.md §9.10), and the two then hold the same one. Without it each predictor
-    runs on its own torques, and a law whose prediction feeds its previous torque back with
-    a gain above 1 per period (ur5 with L = δ: ≈ 1.5) amplifies the torques' round-off
-    difference to O(1) within ~100 steps — so does the Python law alone, told its recorded
-    torque × (1 + 1e-14) (benchmarks/cpp_parity.py prints that drift). The saturation flag
-    compared is then the clip of the Python command. x̂ is compared after the notification
+    runs on its own torques while the recorded measurement does not answer them (in the
+    loop it would: the plant closes that path), and the path torque → prediction → torque
+    alone can amplify the torques' round-off difference: on ur5 with L = δ by ≈ 1.5 per
+    period, to O(1) within ~100 steps — so does the Python law alone, told its own torque
+    × (1 + 1e-14) (benchmarks/cpp_parity.py prints both); the closed loop stays at
+    round-off. The saturation flag compared is then the clip of the Python command. x̂ is compared after the notification
     (the realigned state the next step starts from). Both are reset first at the run's x(0),
     x_d(0). BLAS runs one thread, as in nfdi's loop (a multi-threaded BLAS call on the DNF's
     weights costs up to 1000 × more on a busy machine).

@@ -216,9 +216,9 @@ def replay_parity(python: Any, cpp: Any, run: RecordedRun, *,
     period, to O(1) within ~100 steps — so does the Python law alone, told its own torque
     × (1 + 1e-14) (benchmarks/cpp_parity.py prints both); the closed loop stays at
     round-off. The saturation flag compared is then the clip of the Python command. x̂ is
-    compared after the notification (the realigned state the next step starts from). Both are reset first at the run's x(0),
-    x_d(0). BLAS runs one thread, as in nfdi's loop (a multi-threaded BLAS call on the DNF's
-    weights costs up to 1000 × more on a busy machine).
+    compared after the notification (the realigned state the next step starts from). Both are
+    reset first at the run's x(0), x_d(0). BLAS runs one thread, as in nfdi's loop (a
+    multi-threaded BLAS call on the DNF's weights costs up to 1000 × more on a busy machine).
     """
     from nfdi.sim.closed_loop import blas_thread_limit
 

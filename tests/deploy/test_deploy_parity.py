@@ -119,13 +119,17 @@ def test_replay_parity_with_the_estimate_and_the_predictor(cpp_build, tmp_path):
 
 
 @pytest.mark.parametrize(("arm", "scenario"), [("two_link", "paper"), ("ur5", "initial-error"),
-                                               ("panda", "initial-error"), ("ur5", "encoder")])
+                                               ("panda", "initial-error"), ("ur5", "encoder"),
+                                               ("ur5", "latency-5ms")])
 def test_closed_loop_parity(cpp_build, tmp_path, arm, scenario):
     """The C++ step in nfdi's loop: max|Δq| ≤ max(1e-9 rad, 10 × the Python loop's own drift
     from x(0) + 1e-13 on joint 1); with the encoder, up to the first step whose quantized
-    measurement differs between the loops (nfdi.deploy.parity)."""
+    measurement differs between the loops (nfdi.deploy.parity); on the latency run
+    ``dnf+pred``, each predictor on its own torques (the plant answers them)."""
+    name = "dnf+pred" if scenario.startswith("latency") else "dnf"
+
     def make():
-        return parity_run(arm, scenario, 0, 20.0 if arm == "two_link" else 10.0)
+        return parity_run(arm, scenario, 0, 20.0 if arm == "two_link" else 10.0, name)
 
     arm_setup, sc, python, plant = make()
     cpp = _twin(cpp_build, arm_setup, sc, python, tmp_path)

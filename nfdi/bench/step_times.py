@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from nfdi.bench.names import display_name
-from nfdi.bench.suite import BenchSpec, default_delta_of
+from nfdi.bench.suite import HAND_ROWS, BenchSpec, default_delta_of
 from nfdi.errors import NfdiError
 
 __all__ = ["TIMING_REPEATS", "step_time_markdown", "step_times"]
@@ -30,11 +30,14 @@ def step_times(arms: Sequence[str], controllers: Sequence[str], *, duration: flo
     nominal scenario for ``duration`` s at the arm's default δ (1 ms for ``-1ms``), seed 0 —
     or the next seed up to 4 when a run diverges before half of its steps (a median over a
     few steps would time the first call, not the controller); None when every seed does.
-    Each is run :data:`TIMING_REPEATS` times; the median of the runs' medians is kept.
+    Each is run :data:`TIMING_REPEATS` times; the median of the runs' medians is kept. A
+    hand-tuned row (``dnf-hand``) is timed on its own arm only (:data:`HAND_ROWS`; the suite
+    plans it nowhere else), and left out of the other arms' rows.
     """
     table: dict[str, dict[str, float | None]] = {}
     for arm in arms:
-        table[arm] = {c: _median_step_us(arm, c, duration, polish, cache) for c in controllers}
+        table[arm] = {c: _median_step_us(arm, c, duration, polish, cache) for c in controllers
+                      if arm in HAND_ROWS.get(c, (arm,))}
     return table
 
 

@@ -127,6 +127,19 @@ def test_step_time_pass_times_every_controller_in_this_process():
     assert all(0.0 < v < 1e5 for v in table["two_link"].values())
 
 
+def test_step_time_pass_times_a_hand_tuned_row_on_its_own_arm_only(monkeypatch):
+    """dnf-hand (two_link's hand-tuned DNF) is timed on two_link only, as the suite plans it;
+    another arm's row leaves it out (timing it there raised: ur5 has no hand-tuned gains)."""
+    import importlib
+
+    module = importlib.import_module("nfdi.bench.step_times")  # not nfdi.bench's function
+    timed = []
+    monkeypatch.setattr(module, "_median_step_us", lambda arm, c, *a: timed.append((arm, c)) or 1.0)
+    table = module.step_times(["two_link", "ur5"], ["dnf", "dnf-hand"])
+    assert table == {"two_link": {"dnf": 1.0, "dnf-hand": 1.0}, "ur5": {"dnf": 1.0}}
+    assert ("ur5", "dnf-hand") not in timed
+
+
 def test_tuning_scenario_has_the_test_scenarios_soft_start():
     """The tuning scenario uses the same initial-error policy (the ArmSetup's soft start)."""
     from nfdi.bench.tuning import tuning_scenario

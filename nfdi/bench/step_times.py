@@ -71,11 +71,13 @@ def _timed_run(spec: BenchSpec, cache: str | Path | None) -> tuple[np.ndarray | 
 
 
 def step_time_markdown(table: dict[str, dict[str, float | None]]) -> str:
-    """The step-time table (µs): arms as rows, controllers as columns."""
+    """The step-time table (µs): controllers as rows, arms as columns (the suite has ~40
+    controller rows and 8 arms: this way round the table fits a page's width); "—" where a
+    controller was not timed on an arm or every timing run diverged."""
+    arms = list(table)
     ctrls = list(dict.fromkeys(c for row in table.values() for c in row))
-    lines = ["| arm | " + " | ".join(map(display_name, ctrls)) + " |",
-             "|---|" + "---:|" * len(ctrls)]
-    for arm, row in table.items():
-        cells = ["—" if row.get(c) is None else f"{row[c]:.0f}" for c in ctrls]
-        lines.append(f"| {arm} | " + " | ".join(cells) + " |")
+    lines = ["| controller | " + " | ".join(arms) + " |", "|---|" + "---:|" * len(arms)]
+    for c in ctrls:
+        cells = ["—" if table[a].get(c) is None else f"{table[a][c]:.0f}" for a in arms]
+        lines.append(f"| {display_name(c)} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"

@@ -75,5 +75,7 @@ def test_pages_show_dnf_hand_as_dnf_hand_keys_stay(tmp_path):
     runs = paths["runs.csv"].read_text()
     assert "two_link-nominal-dnf-hand-s0" in runs and ",dnf-hand," in runs
     assert "dnf (hand)" not in runs
-    assert "| arm | dnf | dnf (hand) |" in step_time_markdown({"two_link": {"dnf": 50.0,
-                                                                             "dnf-hand": 51.0}})
+    steps = step_time_markdown({"two_link": {"dnf": 50.0, "dnf-hand": 51.0},
+                                "ur5": {"dnf": 40.0}})
+    assert steps.splitlines()[0] == "| controller | two_link | ur5 |"
+    assert "| dnf | 50 | 40 |" in steps and "| dnf (hand) | 51 | — |" in steps
